@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.25)
+project(baustelle VERSION 0.1.0 LANGUAGES CXX C)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+option(BAUSTELLE_WERROR "Treat warnings as errors" ON)
+option(BAUSTELLE_BUILD_TESTS "Build the unit tests" ON)
+option(BAUSTELLE_BUILD_BENCH "Build the benchmarks" ON)
+option(BAUSTELLE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+add_compile_options(-Wall -Wextra)
+if(BAUSTELLE_WERROR)
+  add_compile_options(-Werror)
+endif()
+if(BAUSTELLE_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+include(cmake/Dependencies.cmake)
+include(cmake/BaustelleModule.cmake)
+
+if(BAUSTELLE_BUILD_TESTS)
+  enable_testing()
+  include(GoogleTest)
+endif()
+
+# Modules in dependency order (STYLE.md): each depends only on those above it.
+foreach(module geometry design robot collision stability logic optim komo motion planner plan report)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${module}/CMakeLists.txt)
+    add_subdirectory(src/${module})
+  endif()
+endforeach()
+add_subdirectory(src/cli)
+
+if(BAUSTELLE_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
+  add_subdirectory(bench)
+endif()
+if(BAUSTELLE_BUILD_TESTS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/CMakeLists.txt)
+  add_subdirectory(tests)
+endif()

@@ -1,0 +1,35 @@
+# Baustelle's front door. `make demo` runs the main job; `make test` runs every test.
+.PHONY: all deps build test asan demo bench format clean
+
+JOBS ?= $(shell nproc)
+BIN := build/bin/baustelle
+OUT ?= out
+
+all: build
+
+deps:
+	@bash scripts/install-deps.sh
+
+build: deps
+	@cmake --preset release >/dev/null
+	@cmake --build build -j $(JOBS)
+
+test: build
+	@ctest --preset release -j $(JOBS)
+
+asan: deps
+	@cmake --preset asan >/dev/null
+	@cmake --build build-asan -j $(JOBS)
+	@ctest --preset asan -j $(JOBS)
+
+demo: build
+	@bash scripts/demo.sh $(BIN) $(OUT)
+
+bench: build
+	@bash scripts/bench.sh build/bin $(OUT)/bench
+
+format:
+	@git ls-files '*.cpp' '*.hpp' | xargs clang-format -i
+
+clean:
+	rm -rf build build-debug build-asan

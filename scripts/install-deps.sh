@@ -1,0 +1,25 @@
+#!/usr/bin/env bash
+# Installs the Debian packages Baustelle needs. Idempotent: a no-op when all are present.
+# Usage (as root on Debian 12): scripts/install-deps.sh
+set -euo pipefail
+packages=(
+  build-essential cmake ninja-build pkg-config clang-format
+  libeigen3-dev libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
+  libfcl-dev libccd-dev libbullet-dev libqhull-dev libsuitesparse-dev
+  coinor-libclp-dev coinor-libipopt-dev libglpk-dev
+  nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libtbb-dev
+  liburdfdom-dev libtinyobjloader-dev libgtest-dev libgmock-dev libbenchmark-dev
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if ((${#missing[@]} == 0)); then
+  exit 0
+fi
+echo "install-deps: installing ${missing[*]}"
+sudo_cmd=()
+if [[ $(id -u) -ne 0 ]]; then sudo_cmd=(sudo); fi
+export DEBIAN_FRONTEND=noninteractive
+"${sudo_cmd[@]}" apt-get update -qq
+"${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"

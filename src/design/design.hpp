@@ -1,0 +1,66 @@
+#pragma once
+// The design model: the parts of a building with their target poses, which of them stand on the
+// ground, and the neighbour graph with the contact interfaces between parts. Built once on load
+// and shared read-only (a DesignModel in the Pinocchio sense).
+
+#include <cstdint>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+#include "geometry/convex.hpp"
+
+namespace baustelle {
+
+/// One rigid part. Geometry is in the part frame P; X_WP places it at its target in the world.
+struct Part {
+  std::string id;           ///< unique, user-visible
+  ConvexPolytope geometry;  ///< in the part frame, full size
+  Pose X_WP = Pose::Identity();  ///< target pose in the world
+  double mass = 0;          ///< kg
+  bool ground = false;      ///< touches the ground in the design
+};
+
+/// The contact polygon between two neighbouring parts (or a ground part and the ground), in
+/// world coordinates, counter-clockwise about normal. normal points from part a into part b (for
+/// the ground: from the ground up into the part, b = kGround).
+struct Interface {
+  static constexpr int kGround = -1;
+  int a = 0;
+  int b = kGround;
+  std::vector<Vec3> polygon_W;
+  Vec3 normal_W = Vec3::UnitZ();
+  double area = 0;
+};
+
+struct Design {
+  std::string name;
+  std::string source;               ///< file it was loaded from, or "generator:NAME"
+  std::vector<Part> parts;
+  /// neighbours[i]: indices of parts within the neighbour distance of part i, sorted.
+  std::vector<std::vector<int>> neighbours;
+  /// Shared faces between neighbours and with the ground (see Interface).
+  std::vector<Interface> interfaces;
+
+  int size() const { return static_cast<int>(parts.size()); }
+  /// Index of the part with this id, or -1.
+  int indexOf(const std::string& id) const;
+  /// Indices of the ground parts, ascending.
+  std::vector<int> groundParts() const;
+  /// World-frame vertices of part i at its target (full size).
+  std::vector<Vec3> worldVertices(int i) const;
+  /// Bounding box of all parts at their targets.
+  Aabb bounds() const;
+
+  std::unordered_map<std::string, int> index_by_id;  ///< filled by finalizeDesign
+};
+
+/// Options for the derived data computed on load.
+struct DesignOptions {
+  double neighbour_distance = 0.05;  ///< m: parts closer than this are neighbours (DESIGN.md 1)
+  double coplanar_tolerance = 2e-3;  ///< m: faces this close and parallel form an interface
+  double min_interface_area = 1e-4;  ///< m^2: smaller overlaps are ignored
+  double ground_tolerance = 1e-3;    ///< m: a part within this of z=0 is a ground part (imports)
+};
+
+}  // namespace baustelle

@@ -14,11 +14,11 @@ namespace baustelle {
 
 /// One rigid part. Geometry is in the part frame P; X_WP places it at its target in the world.
 struct Part {
-  std::string id;           ///< unique, user-visible
-  ConvexPolytope geometry;  ///< in the part frame, full size
+  std::string id;                ///< unique, user-visible
+  ConvexPolytope geometry;       ///< in the part frame, full size
   Pose X_WP = Pose::Identity();  ///< target pose in the world
-  double mass = 0;          ///< kg
-  bool ground = false;      ///< touches the ground in the design
+  double mass = 0;               ///< kg
+  bool ground = false;           ///< touches the ground in the design
 };
 
 /// The contact polygon between two neighbouring parts (or a ground part and the ground), in
@@ -35,7 +35,7 @@ struct Interface {
 
 struct Design {
   std::string name;
-  std::string source;               ///< file it was loaded from, or "generator:NAME"
+  std::string source;  ///< file it was loaded from, or "generator:NAME"
   std::vector<Part> parts;
   /// neighbours[i]: indices of parts within the neighbour distance of part i, sorted.
   std::vector<std::vector<int>> neighbours;
@@ -61,6 +61,9 @@ struct DesignOptions {
   double coplanar_tolerance = 2e-3;  ///< m: faces this close and parallel form an interface
   double min_interface_area = 1e-4;  ///< m^2: smaller overlaps are ignored
   double ground_tolerance = 1e-3;    ///< m: a part within this of z=0 is a ground part (imports)
+  double overlap_tolerance = 1e-3;   ///< m: parts penetrating deeper than this are an error
+  /// m: planarity/convexity tolerance of part geometry (absorbs rounding in exported files).
+  double geometry_tolerance = 1e-5;
 };
 
 }  // namespace baustelle

@@ -1,0 +1,482 @@
+// The baustelle-design JSON format (docs/design-format.md) and the JSON plumbing shared with the
+// COMPAS loader.
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <unordered_map>
+
+#include "design/error.hpp"
+#include "design/finalize.hpp"
+#include "design/io_detail.hpp"
+
+namespace baustelle::io_detail {
+
+namespace {
+
+// Builds the DOM like nlohmann's own parser but knows the JSON path of the value being read, so
+// a number overflow or a duplicate key can be reported where it is.
+class PathTrackingBuilder {
+ public:
+  PathTrackingBuilder(std::string_view text, const std::string& file) : text_(text), file_(file) {}
+
+  Json root;
+
+  bool null() { return add(Json(nullptr)); }
+  bool boolean(bool b) { return add(Json(b)); }
+  bool number_integer(Json::number_integer_t v) { return add(Json(v)); }
+  bool number_unsigned(Json::number_unsigned_t v) { return add(Json(v)); }
+  bool number_float(Json::number_float_t v, const Json::string_t&) { return add(Json(v)); }
+  bool string(Json::string_t& s) { return add(Json(std::move(s))); }
+  bool binary(Json::binary_t&) { return add(Json(nullptr)); }
+  bool start_object(std::size_t) { return open(Json::object(), false); }
+  bool start_array(std::size_t) { return open(Json::array(), true); }
+  bool end_object() { return close(); }
+  bool end_array() { return close(); }
+  bool key(Json::string_t& k) {
+    Frame& top = stack_.back();
+    if (top.value->contains(k)) {
+      throw InputError(file_, path() + "/" + pointerEscape(k),
+                       fmt::format("duplicate key \"{}\"", k));
+    }
+    top.key = k;
+    return true;
+  }
+  bool parse_error(std::size_t position, const std::string& last_token,
+                   const nlohmann::detail::exception& ex) {
+    const size_t at = std::min(position, text_.size());
+    if (ex.id == 406) {  // out_of_range: number overflow
+      throw InputError(file_, path(),
+                       fmt::format("number {} is not a finite double (at {})", last_token,
+                                   lineColumn(text_, at > 0 ? at - 1 : 0)));
+    }
+    std::string what = ex.what();
+    // Drop "[json.exception.parse_error.101] parse error at line 1, column 2: ".
+    if (const size_t bracket = what.find("] "); bracket != std::string::npos) {
+      what = what.substr(bracket + 2);
+    }
+    if (what.rfind("parse error", 0) == 0) {
+      if (const size_t colon = what.find(": "); colon != std::string::npos) {
+        what = what.substr(colon + 2);
+      }
+    }
+    const bool at_end = position >= text_.size();
+    throw InputError(
+        file_, lineColumn(text_, at > 0 ? at - 1 : 0),
+        "invalid JSON: " + what + (at_end ? " (the file ends early: truncated?)" : ""));
+  }
+
+ private:
+  struct Frame {
+    Json* value;
+    bool array;
+    size_t count = 0;   // elements so far (arrays)
+    std::string key;    // last key (objects)
+    std::string child;  // path component of the open child container
+  };
+
+  std::string component(const Frame& f) const {
+    return f.array ? std::to_string(f.count) : pointerEscape(f.key);
+  }
+  std::string path() const {
+    std::string p;
+    for (size_t i = 0; i + 1 < stack_.size(); ++i) p += "/" + stack_[i].child;
+    if (!stack_.empty()) p += "/" + component(stack_.back());
+    return p;
+  }
+  // Inserts v into the open container (or makes it the root); returns where it went.
+  Json* insert(Json v) {
+    if (stack_.empty()) {
+      root = std::move(v);
+      return &root;
+    }
+    Frame& top = stack_.back();
+    if (top.array) {
+      top.value->push_back(std::move(v));
+      ++top.count;
+      return &top.value->back();
+    }
+    Json& slot = (*top.value)[top.key];
+    slot = std::move(v);
+    return &slot;
+  }
+  bool add(Json v) {
+    insert(std::move(v));
+    return true;
+  }
+  bool open(Json container, bool array) {
+    if (!stack_.empty()) stack_.back().child = component(stack_.back());
+    // Pointers stay valid: a container only grows while it is the top of the stack.
+    Json* slot = insert(std::move(container));
+    stack_.push_back(Frame{slot, array, 0, {}, {}});
+    return true;
+  }
+  bool close() {
+    stack_.pop_back();
+    return true;
+  }
+
+  std::string_view text_;
+  const std::string& file_;
+  std::vector<Frame> stack_;
+};
+
+std::string typeOf(const Json& j) {
+  if (j.is_number_integer()) return "an integer";
+  if (j.is_number()) return "a number";
+  if (j.is_string()) return fmt::format("the string {}", j.dump());
+  if (j.is_boolean()) return j.get<bool>() ? "true" : "false";
+  if (j.is_null()) return "null";
+  if (j.is_array()) return "an array";
+  return "an object";
+}
+
+Json vec3Json(const Vec3& v) { return Json::array({v.x(), v.y(), v.z()}); }
+
+void requireFinite(const Vec3& v, const std::string& what) {
+  if (!v.allFinite()) throw std::invalid_argument(what + " is not finite");
+}
+
+}  // namespace
+
+std::string lineColumn(std::string_view text, size_t offset) {
+  offset = std::min(offset, text.size());
+  size_t line = 1, line_start = 0;
+  for (size_t i = 0; i < offset; ++i) {
+    if (text[i] == '\n') {
+      ++line;
+      line_start = i + 1;
+    }
+  }
+  return fmt::format("line {}, column {}", line, offset - line_start + 1);
+}
+
+std::string pointerEscape(std::string_view key) {
+  std::string out;
+  for (char c : key) {
+    if (c == '~') {
+      out += "~0";
+    } else if (c == '/') {
+      out += "~1";
+    } else {
+      out += c;
+    }
+  }
+  return out;
+}
+
+Json parseJson(std::string_view text, const std::string& file) {
+  PathTrackingBuilder builder(text, file);
+  Json::sax_parse(text, &builder);
+  return std::move(builder.root);
+}
+
+void JsonAt::fail(const std::string& problem) const { throw InputError(*file_, path_, problem); }
+
+JsonAt JsonAt::operator[](std::string_view key) const {
+  if (!value_->is_object()) fail(fmt::format("expected an object, got {}", typeOf(*value_)));
+  const auto it = value_->find(key);
+  if (it == value_->end()) fail(fmt::format("missing field \"{}\"", key));
+  const JsonAt member(*it, path_ + "/" + pointerEscape(key), *file_);
+  if (it->is_null()) member.fail("is null");
+  return member;
+}
+
+std::optional<JsonAt> JsonAt::find(std::string_view key) const {
+  if (!value_->is_object()) fail(fmt::format("expected an object, got {}", typeOf(*value_)));
+  const auto it = value_->find(key);
+  if (it == value_->end() || it->is_null()) return std::nullopt;
+  return JsonAt(*it, path_ + "/" + pointerEscape(key), *file_);
+}
+
+JsonAt JsonAt::at(size_t i) const {
+  return JsonAt((*value_)[i], path_ + "/" + std::to_string(i), *file_);
+}
+
+size_t JsonAt::arraySize(long n) const {
+  if (!value_->is_array()) fail(fmt::format("expected an array, got {}", typeOf(*value_)));
+  if (n >= 0 && value_->size() != static_cast<size_t>(n)) {
+    fail(fmt::format("expected {} numbers, got {}", n, value_->size()));
+  }
+  return value_->size();
+}
+
+std::vector<std::string> JsonAt::keys() const {
+  if (!value_->is_object()) fail(fmt::format("expected an object, got {}", typeOf(*value_)));
+  std::vector<std::string> out;
+  for (auto it = value_->begin(); it != value_->end(); ++it) out.push_back(it.key());
+  return out;
+}
+
+double JsonAt::number() const {
+  if (!value_->is_number()) fail(fmt::format("expected a number, got {}", typeOf(*value_)));
+  const double v = value_->get<double>();
+  if (!std::isfinite(v)) fail("not a finite number");
+  return v;
+}
+
+long JsonAt::integer() const {
+  if (!value_->is_number_integer()) {
+    fail(fmt::format("expected an integer, got {}", typeOf(*value_)));
+  }
+  if (value_->is_number_unsigned() && value_->get<Json::number_unsigned_t>() > 1ull << 53) {
+    fail("integer out of range");
+  }
+  return value_->get<long>();
+}
+
+bool JsonAt::boolean() const {
+  if (!value_->is_boolean()) fail(fmt::format("expected true or false, got {}", typeOf(*value_)));
+  return value_->get<bool>();
+}
+
+std::string JsonAt::string() const {
+  if (!value_->is_string()) fail(fmt::format("expected a string, got {}", typeOf(*value_)));
+  return value_->get<std::string>();
+}
+
+Vec3 JsonAt::vec3() const {
+  arraySize(3);
+  return Vec3(at(0).number(), at(1).number(), at(2).number());
+}
+
+namespace {
+
+double unitScale(const JsonAt& units) {
+  const std::string u = units.string();
+  if (u == "m") return 1.0;
+  if (u == "cm") return 0.01;
+  if (u == "mm") return 0.001;
+  units.fail(fmt::format("unknown units \"{}\": use \"m\", \"cm\" or \"mm\"", u));
+}
+
+Pose readPose(const JsonAt& pose, double scale) {
+  const Vec3 p = pose["position"].vec3() * scale;
+  const JsonAt qj = pose["quaternion"];
+  qj.arraySize(4);
+  const Quat q(qj.at(0).number(), qj.at(1).number(), qj.at(2).number(), qj.at(3).number());
+  const double norm = q.norm();
+  if (!(norm > 1e-12)) qj.fail("quaternion [w, x, y, z] has zero norm");
+  if (std::abs(norm - 1.0) > 1e-6) {
+    spdlog::debug("{}: quaternion norm {} normalised", qj.path(), norm);
+  }
+  Pose X = makePose(p, q);
+  if (const auto rj = pose.find("rotation")) {
+    // The exact matrix the writer stored, so that reading back is bitwise identical.
+    rj->arraySize(3);
+    Mat3 R;
+    for (int r = 0; r < 3; ++r) {
+      const JsonAt row = rj->at(r);
+      row.arraySize(3);
+      for (int c = 0; c < 3; ++c) R(r, c) = row.at(c).number();
+    }
+    if ((R.transpose() * R - Mat3::Identity()).norm() > 1e-9 || R.determinant() <= 0) {
+      rj->fail(
+          "\"rotation\" is not a rotation matrix (rows of an orthonormal, right-handed "
+          "matrix)");
+    }
+    if (rotationAngle(R, X.linear()) > 1e-6) {
+      rj->fail(
+          "\"rotation\" and \"quaternion\" disagree (remove \"rotation\" after editing the "
+          "quaternion)");
+    }
+    X.linear() = R;
+  }
+  return X;
+}
+
+const char* kHullHint =
+    " (LoadOptions::hull_nonconvex, CLI --hull-nonconvex, replaces it by its convex hull)";
+
+void checkPartGeometry(Part& part, const JsonAt& pj, const LoadOptions& options) {
+  using Kind = GeometryProblem::Kind;
+  const GeometryProblem p = findGeometryProblem(part.geometry, options.design.geometry_tolerance);
+  if (!p) return;
+  const bool fixable = p.kind == Kind::kNotConvex || p.kind == Kind::kNotPlanar;
+  if (fixable && options.hull_nonconvex) {
+    spdlog::warn("{}: {}: part \"{}\" {}; using its convex hull", pj.file(), pj.path(), part.id,
+                 p.message);
+    part.geometry = convexHull(part.geometry.vertices);
+    return;
+  }
+  std::string where = pj.path();
+  if (p.face >= 0) {
+    where += fmt::format("/faces/{}", p.face);
+  } else if (p.vertex >= 0) {
+    where += fmt::format("/vertices/{}", p.vertex);
+  }
+  throw InputError(pj.file(), where,
+                   fmt::format("part \"{}\": {}{}", part.id, p.message, fixable ? kHullHint : ""));
+}
+
+Part readPart(const JsonAt& pj, double scale, const LoadOptions& options) {
+  if (!pj.isObject()) pj.fail("expected a part object");
+  Part part;
+  part.id = pj["id"].string();
+  const JsonAt vj = pj["vertices"];
+  const size_t nv = vj.arraySize();
+  for (size_t v = 0; v < nv; ++v) part.geometry.vertices.push_back(vj.at(v).vec3() * scale);
+  const JsonAt fj = pj["faces"];
+  const size_t nf = fj.arraySize();
+  for (size_t f = 0; f < nf; ++f) {
+    const JsonAt face = fj.at(f);
+    const size_t k = face.arraySize();
+    if (k < 3) face.fail(fmt::format("a face needs 3 or more vertex indices, got {}", k));
+    std::vector<int> indices;
+    for (size_t i = 0; i < k; ++i) {
+      const long index = face.at(i).integer();
+      if (index < 0 || index >= static_cast<long>(nv)) {
+        face.at(i).fail(
+            fmt::format("vertex index {} is out of range: part \"{}\" has {} vertices "
+                        "(0..{})",
+                        index, part.id, nv, static_cast<long>(nv) - 1));
+      }
+      indices.push_back(static_cast<int>(index));
+    }
+    part.geometry.faces.push_back(std::move(indices));
+  }
+  part.X_WP = readPose(pj["pose"], scale);
+  if (const auto g = pj.find("ground")) part.ground = g->boolean();
+  checkPartGeometry(part, pj, options);
+  if (const auto m = pj.find("mass")) {
+    part.mass = m->number();
+    if (part.mass <= 0) m->fail(fmt::format("mass must be positive (kg), got {}", part.mass));
+  } else {
+    part.mass = options.density * volume(part.geometry);
+  }
+  return part;
+}
+
+Interface readInterface(const JsonAt& ij, double scale,
+                        const std::unordered_map<std::string, int>& index) {
+  Interface c;
+  const auto partIndex = [&](const JsonAt& id) {
+    const std::string s = id.string();
+    const auto it = index.find(s);
+    if (it == index.end()) id.fail(fmt::format("unknown part id \"{}\"", s));
+    return it->second;
+  };
+  c.a = partIndex(ij["a"]);
+  const auto b = ij.find("b");  // null or absent: the ground
+  c.b = b ? partIndex(*b) : Interface::kGround;
+  c.normal_W = ij["normal"].vec3();
+  c.area = ij["area"].number() * scale * scale;
+  const JsonAt poly = ij["polygon"];
+  const size_t n = poly.arraySize();
+  for (size_t k = 0; k < n; ++k) c.polygon_W.push_back(poly.at(k).vec3() * scale);
+  return c;
+}
+
+}  // namespace
+
+Design readBaustelleJson(const Json& root, const std::string& file, const LoadOptions& options) {
+  const JsonAt doc(root, "", file);
+  const JsonAt format = doc["format"];
+  if (format.string() != "baustelle-design") {
+    format.fail(
+        fmt::format("unknown format \"{}\": expected \"baustelle-design\"", format.string()));
+  }
+  if (const auto version = doc.find("version"); version && version->integer() != 1) {
+    version->fail(
+        fmt::format("unsupported version {}: this build reads version 1", version->integer()));
+  }
+  const double scale = [&] {
+    const auto units = doc.find("units");
+    return units ? unitScale(*units) : 1.0;
+  }();
+
+  Design design;
+  design.source = file;
+  if (const auto name = doc.find("name")) {
+    design.name = name->string();
+  } else {
+    design.name = stemOf(file);
+  }
+  const JsonAt parts = doc["parts"];
+  const size_t n = parts.arraySize();
+  if (n == 0) parts.fail("the design has no parts");
+  std::unordered_map<std::string, int> index;
+  for (size_t i = 0; i < n; ++i) {
+    const JsonAt pj = parts.at(i);
+    Part part = readPart(pj, scale, options);
+    const auto [it, fresh] = index.emplace(part.id, static_cast<int>(i));
+    if (!fresh) {
+      pj["id"].fail(fmt::format("duplicate id \"{}\" (also /parts/{})", part.id, it->second));
+    }
+    design.parts.push_back(std::move(part));
+  }
+  if (const auto interfaces = doc.find("interfaces")) {
+    const size_t m = interfaces->arraySize();
+    for (size_t k = 0; k < m; ++k) {
+      design.interfaces.push_back(readInterface(interfaces->at(k), scale, index));
+    }
+  }
+  finalizeDesign(design, options.design);
+  return design;
+}
+
+}  // namespace baustelle::io_detail
+
+namespace baustelle {
+
+std::string designToJson(const Design& design) {
+  using io_detail::Json;
+  using io_detail::vec3Json;
+  std::string out;
+  out += "{\n  \"format\": \"baustelle-design\",\n  \"version\": 1,\n";
+  out += "  \"name\": " + Json(design.name).dump() + ",\n  \"units\": \"m\",\n  \"parts\": [";
+  for (size_t i = 0; i < design.parts.size(); ++i) {
+    const Part& part = design.parts[i];
+    const std::string what = fmt::format("part \"{}\"", part.id);
+    for (const Vec3& v : part.geometry.vertices) io_detail::requireFinite(v, what + " vertex");
+    if (!part.X_WP.matrix().allFinite() || !std::isfinite(part.mass)) {
+      throw std::invalid_argument(what + ": pose or mass is not finite");
+    }
+    const Mat3 R = part.X_WP.linear();
+    Quat q(R);
+    q.normalize();
+    if (q.w() < 0) q.coeffs() *= -1.0;
+    Json rotation = Json::array();
+    for (int r = 0; r < 3; ++r) rotation.push_back(Json::array({R(r, 0), R(r, 1), R(r, 2)}));
+    Json pose = {{"position", vec3Json(part.X_WP.translation())},
+                 {"quaternion", Json::array({q.w(), q.x(), q.y(), q.z()})},
+                 {"rotation", rotation}};
+    Json vertices = Json::array();
+    for (const Vec3& v : part.geometry.vertices) vertices.push_back(vec3Json(v));
+    out += i == 0 ? "\n" : ",\n";
+    out += "    {\"id\": " + Json(part.id).dump() + ", \"mass\": " + Json(part.mass).dump() +
+           ", \"ground\": " + (part.ground ? "true" : "false") + ",\n";
+    out += "     \"pose\": " + pose.dump() + ",\n";
+    out += "     \"vertices\": " + vertices.dump() + ",\n";
+    out += "     \"faces\": " + Json(part.geometry.faces).dump() + "}";
+  }
+  out += "\n  ]";
+  if (!design.interfaces.empty()) {
+    out += ",\n  \"interfaces\": [";
+    for (size_t k = 0; k < design.interfaces.size(); ++k) {
+      const Interface& c = design.interfaces[k];
+      if (c.a < 0 || c.a >= design.size() || c.b < Interface::kGround || c.b >= design.size()) {
+        throw std::invalid_argument(fmt::format("interface {} joins parts that do not exist", k));
+      }
+      Json polygon = Json::array();
+      for (const Vec3& p : c.polygon_W) {
+        io_detail::requireFinite(p, "interface polygon");
+        polygon.push_back(vec3Json(p));
+      }
+      io_detail::requireFinite(c.normal_W, "interface normal");
+      if (!std::isfinite(c.area)) throw std::invalid_argument("interface area is not finite");
+      const Json b = c.b == Interface::kGround ? Json(nullptr) : Json(design.parts[c.b].id);
+      out += k == 0 ? "\n" : ",\n";
+      out += "    {\"a\": " + Json(design.parts[c.a].id).dump() + ", \"b\": " + b.dump() +
+             ", \"area\": " + Json(c.area).dump() + ", \"normal\": " + vec3Json(c.normal_W).dump() +
+             ",\n     \"polygon\": " + polygon.dump() + "}";
+    }
+    out += "\n  ]";
+  }
+  out += "\n}\n";
+  return out;
+}
+
+}  // namespace baustelle

@@ -1,0 +1,261 @@
+#include "optim/sparse_linear_algebra.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/OrderingMethods>
+#include <Eigen/SparseCore>
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <tuple>
+
+namespace baustelle {
+
+StackedJacobian::StackedJacobian(std::span<const Block> blocks, int numCols) : numCols_(numCols) {
+  struct Entry {
+    int row, col, source;
+  };
+  std::vector<Entry> entries;
+  int rowOffset = 0, sourceOffset = 0;
+  for (const Block& block : blocks) {
+    blockOffset_.push_back(sourceOffset);
+    const JacobianPattern& p = *block.pattern;
+    for (int k = 0; k < p.size(); ++k)
+      entries.push_back({rowOffset + p.rows[k], p.cols[k], sourceOffset + k});
+    rowOffset += block.numRows;
+    sourceOffset += p.size();
+  }
+  blockOffset_.push_back(sourceOffset);
+  numRows_ = rowOffset;
+  std::sort(entries.begin(), entries.end(), [](const Entry& a, const Entry& b) {
+    return std::tie(a.row, a.col, a.source) < std::tie(b.row, b.col, b.source);
+  });
+  destination_.assign(sourceOffset, -1);
+  rowStart_.assign(numRows_ + 1, 0);
+  for (std::size_t e = 0; e < entries.size(); ++e) {
+    const bool duplicate =
+        e > 0 && entries[e].row == entries[e - 1].row && entries[e].col == entries[e - 1].col;
+    if (!duplicate) {
+      colIndex_.push_back(entries[e].col);
+      ++rowStart_[entries[e].row + 1];
+    }
+    destination_[entries[e].source] = static_cast<int>(colIndex_.size()) - 1;
+  }
+  std::partial_sum(rowStart_.begin(), rowStart_.end(), rowStart_.begin());
+  values_.assign(colIndex_.size(), 0.0);
+}
+
+void StackedJacobian::load(std::span<const Eigen::VectorXd* const> blockValues) {
+  BAUSTELLE_NLP_ASSERT(blockValues.size() + 1 == blockOffset_.size(),
+                       "StackedJacobian::load needs one value vector per block");
+  std::fill(values_.begin(), values_.end(), 0.0);
+  for (std::size_t b = 0; b < blockValues.size(); ++b) {
+    const Eigen::VectorXd& v = *blockValues[b];
+    const int offset = blockOffset_[b];
+    BAUSTELLE_NLP_ASSERT(v.size() == blockOffset_[b + 1] - offset,
+                         fmt::format("Jacobian block {} has {} values, its pattern {}", b, v.size(),
+                                     blockOffset_[b + 1] - offset));
+    for (Eigen::Index k = 0; k < v.size(); ++k) values_[destination_[offset + k]] += v[k];
+  }
+}
+
+void StackedJacobian::multiply(const Eigen::VectorXd& v, Eigen::VectorXd& out) const {
+  for (int r = 0; r < numRows_; ++r) {
+    double sum = 0.0;
+    for (int p = rowStart_[r]; p < rowStart_[r + 1]; ++p) sum += values_[p] * v[colIndex_[p]];
+    out[r] = sum;
+  }
+}
+
+void StackedJacobian::multiplyTransposed(const Eigen::VectorXd& v, Eigen::VectorXd& out) const {
+  out.setZero();
+  for (int r = 0; r < numRows_; ++r) {
+    const double vr = v[r];
+    if (vr == 0.0) continue;
+    for (int p = rowStart_[r]; p < rowStart_[r + 1]; ++p) out[colIndex_[p]] += values_[p] * vr;
+  }
+}
+
+SparseGram::SparseGram(const StackedJacobian& J, std::span<const int> newIndex) : n_(J.cols()) {
+  std::vector<int> perm(n_);
+  if (newIndex.empty())
+    std::iota(perm.begin(), perm.end(), 0);
+  else
+    perm.assign(newIndex.begin(), newIndex.end());
+  BAUSTELLE_NLP_ASSERT(static_cast<int>(perm.size()) == n_, "SparseGram: permutation size != n");
+  std::vector<int> oldIndex(n_);
+  for (int i = 0; i < n_; ++i) oldIndex[perm[i]] = i;
+
+  // (column, row) pairs of the permuted upper triangle: every diagonal plus every pair of
+  // entries sharing a row of J.
+  const auto& rs = J.rowStart();
+  const auto& ci = J.colIndex();
+  std::vector<std::pair<int, int>> entries;
+  for (int i = 0; i < n_; ++i) entries.emplace_back(i, i);
+  const auto upper = [&](int a, int b) {
+    const int i = perm[ci[a]], j = perm[ci[b]];
+    return i <= j ? std::pair{j, i} : std::pair{i, j};
+  };
+  for (int r = 0; r < J.rows(); ++r)
+    for (int a = rs[r]; a < rs[r + 1]; ++a)
+      for (int b = a; b < rs[r + 1]; ++b) entries.push_back(upper(a, b));
+  std::vector<std::pair<int, int>> unique = entries;
+  std::sort(unique.begin(), unique.end());
+  unique.erase(std::unique(unique.begin(), unique.end()), unique.end());
+
+  colStart_.assign(n_ + 1, 0);
+  rowIndex_.reserve(unique.size());
+  for (const auto& [col, row] : unique) {
+    rowIndex_.push_back(row);
+    ++colStart_[col + 1];
+  }
+  std::partial_sum(colStart_.begin(), colStart_.end(), colStart_.begin());
+  const auto find = [&](std::pair<int, int> e) {
+    const auto first = rowIndex_.begin() + colStart_[e.first];
+    const auto last = rowIndex_.begin() + colStart_[e.first + 1];
+    return static_cast<int>(std::lower_bound(first, last, e.second) - rowIndex_.begin());
+  };
+
+  pairStart_.assign(J.rows() + 1, 0);
+  for (int r = 0; r < J.rows(); ++r) {
+    for (int a = rs[r]; a < rs[r + 1]; ++a)
+      for (int b = a; b < rs[r + 1]; ++b) pairTarget_.push_back(find(upper(a, b)));
+    pairStart_[r + 1] = static_cast<int>(pairTarget_.size());
+  }
+  diagonal_.resize(n_);
+  for (int i = 0; i < n_; ++i) diagonal_[i] = find({perm[i], perm[i]});
+  entryA_.resize(rowIndex_.size());
+  entryB_.resize(rowIndex_.size());
+  for (int col = 0; col < n_; ++col)
+    for (int k = colStart_[col]; k < colStart_[col + 1]; ++k) {
+      entryA_[k] = oldIndex[rowIndex_[k]];
+      entryB_[k] = oldIndex[col];
+    }
+}
+
+void SparseGram::assemble(const StackedJacobian& J, const Eigen::VectorXd& w,
+                          std::span<double> values) const {
+  std::fill(values.begin(), values.end(), 0.0);
+  const auto& rs = J.rowStart();
+  const auto& v = J.values();
+  for (int r = 0; r < J.rows(); ++r) {
+    const double wr = w[r];
+    if (wr == 0.0) continue;
+    int p = pairStart_[r];
+    const int end = rs[r + 1];
+    for (int a = rs[r]; a < end; ++a) {
+      const double wa = wr * v[a];
+      for (int b = a; b < end; ++b) values[pairTarget_[p++]] += wa * v[b];
+    }
+  }
+}
+
+std::vector<int> fillReducingOrdering(const StackedJacobian& J) {
+  const int n = J.cols();
+  const SparseGram natural(J, {});
+  SparseLdlt ldlt;
+  ldlt.analyze(n, natural.colStart(), natural.rowIndex());
+  const int naturalFill = ldlt.factorNonZeros();
+
+  using SpMat = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+  std::vector<double> ones(natural.nonZeros(), 1.0);
+  const Eigen::Map<const SpMat> upper(n, n, natural.nonZeros(), natural.colStart().data(),
+                                      natural.rowIndex().data(), ones.data());
+  const SpMat full = SpMat(upper.selfadjointView<Eigen::Upper>());
+  Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> pinv;
+  Eigen::AMDOrdering<int> amd;
+  amd(full, pinv);
+  // Eigen's orderings return the inverse permutation: pinv maps new positions to old indices.
+  std::vector<int> newIndex(n);
+  for (int k = 0; k < n; ++k) newIndex[pinv.indices()[k]] = k;
+
+  const SparseGram permuted(J, newIndex);
+  ldlt.analyze(n, permuted.colStart(), permuted.rowIndex());
+  if (ldlt.factorNonZeros() < naturalFill) return newIndex;
+  std::iota(newIndex.begin(), newIndex.end(), 0);
+  return newIndex;
+}
+
+void SparseLdlt::analyze(int n, std::span<const int> colStart, std::span<const int> rowIndex) {
+  n_ = n;
+  colStart_.assign(colStart.begin(), colStart.end());
+  rowIndex_.assign(rowIndex.begin(), rowIndex.end());
+  parent_.assign(n, -1);
+  lnz_.assign(n, 0);
+  flag_.assign(n, 0);
+  pattern_.assign(n, 0);
+  y_.assign(n, 0.0);
+  d_.assign(n, 0.0);
+  for (int k = 0; k < n; ++k) {
+    flag_[k] = k;
+    for (int p = colStart_[k]; p < colStart_[k + 1]; ++p) {
+      // Walk from i up the elimination tree until a node already visited for row k.
+      for (int i = rowIndex_[p]; i < k && flag_[i] != k; i = parent_[i]) {
+        if (parent_[i] == -1) parent_[i] = k;
+        ++lnz_[i];
+        flag_[i] = k;
+      }
+    }
+  }
+  lp_.assign(n + 1, 0);
+  for (int k = 0; k < n; ++k) lp_[k + 1] = lp_[k] + lnz_[k];
+  li_.assign(lp_[n], 0);
+  lx_.assign(lp_[n], 0.0);
+}
+
+bool SparseLdlt::factorize(std::span<const double> values) {
+  const int n = n_;
+  for (int k = 0; k < n; ++k) {
+    // Row k of L: scatter column k of A into y, find the pattern via the elimination tree.
+    y_[k] = 0.0;
+    int top = n;
+    flag_[k] = k;
+    lnz_[k] = 0;
+    double diagonalOfA = 0.0;
+    for (int p = colStart_[k]; p < colStart_[k + 1]; ++p) {
+      int i = rowIndex_[p];
+      y_[i] += values[p];
+      if (i == k) diagonalOfA = values[p];
+      int len = 0;
+      for (; flag_[i] != k; i = parent_[i]) {
+        pattern_[len++] = i;
+        flag_[i] = k;
+      }
+      while (len > 0) pattern_[--top] = pattern_[--len];
+    }
+    double dk = y_[k];
+    y_[k] = 0.0;
+    for (; top < n; ++top) {
+      const int i = pattern_[top];
+      const double yi = y_[i];
+      y_[i] = 0.0;
+      const int p2 = lp_[i] + lnz_[i];
+      for (int p = lp_[i]; p < p2; ++p) y_[li_[p]] -= lx_[p] * yi;
+      const double lki = yi / d_[i];
+      dk -= lki * yi;
+      li_[p2] = k;
+      lx_[p2] = lki;
+      ++lnz_[i];
+    }
+    // Relative pivot test: cancellation below 1e-13 of the diagonal means "not positive definite".
+    if (!(dk > 1e-13 * std::abs(diagonalOfA)) || !std::isfinite(dk)) return false;
+    d_[k] = dk;
+  }
+  return true;
+}
+
+void SparseLdlt::solveInPlace(Eigen::VectorXd& b) const {
+  const int n = n_;
+  for (int j = 0; j < n; ++j) {
+    const double bj = b[j];
+    for (int p = lp_[j]; p < lp_[j + 1]; ++p) b[li_[p]] -= lx_[p] * bj;
+  }
+  for (int j = 0; j < n; ++j) b[j] /= d_[j];
+  for (int j = n - 1; j >= 0; --j) {
+    double bj = b[j];
+    for (int p = lp_[j]; p < lp_[j + 1]; ++p) bj -= lx_[p] * b[li_[p]];
+    b[j] = bj;
+  }
+}
+
+}  // namespace baustelle

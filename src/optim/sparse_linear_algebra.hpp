@@ -1,0 +1,106 @@
+#pragma once
+// Fixed-pattern sparse linear algebra behind the NLP solvers: the stacked Jacobian in CSR form,
+// the Gram matrix J^T W J with a pattern and scatter map computed once, and an up-looking sparse
+// LDL^T (the algorithm of T. A. Davis, "Algorithm 849: A concise sparse Cholesky factorization
+// package", ACM TOMS 31(4), 2005). Everything is analysed once in the constructor / analyze();
+// the numeric functions never allocate, which Eigen::SimplicialLDLT::factorize does not promise
+// (it builds a temporary matrix on every call).
+
+#include <Eigen/Core>
+#include <span>
+#include <vector>
+
+#include "optim/nlp.hpp"
+
+namespace baustelle {
+
+/// A vertical stack of Jacobian blocks (each a triplet pattern over the same n columns) as one
+/// CSR matrix with sorted, merged (duplicate-summed) entries per row.
+class StackedJacobian {
+ public:
+  struct Block {
+    const JacobianPattern* pattern;
+    int numRows;
+  };
+  StackedJacobian() = default;
+  StackedJacobian(std::span<const Block> blocks, int numCols);
+
+  int rows() const { return numRows_; }
+  int cols() const { return numCols_; }
+  int nonZeros() const { return static_cast<int>(colIndex_.size()); }
+  const std::vector<int>& rowStart() const { return rowStart_; }
+  const std::vector<int>& colIndex() const { return colIndex_; }
+  /// CSR values, filled by load().
+  const std::vector<double>& values() const { return values_; }
+
+  /// Copies block values (one vector per block, pattern order) into the CSR values.
+  void load(std::span<const Eigen::VectorXd* const> blockValues);
+  /// out = J v (size rows()).
+  void multiply(const Eigen::VectorXd& v, Eigen::VectorXd& out) const;
+  /// out = J^T v (size cols()).
+  void multiplyTransposed(const Eigen::VectorXd& v, Eigen::VectorXd& out) const;
+
+ private:
+  int numRows_ = 0, numCols_ = 0;
+  std::vector<int> rowStart_, colIndex_;
+  std::vector<int> blockOffset_;  ///< first source entry of each block in destination_
+  std::vector<int> destination_;  ///< CSR slot of every source entry
+  std::vector<double> values_;
+};
+
+/// The pattern of G = J^T diag(w) J + diagonal (upper triangle, CSC, every diagonal present)
+/// after a symmetric permutation of the variables, and the scatter map that assembles its values
+/// from J's CSR values in O(sum over rows of k^2/2) without searching.
+class SparseGram {
+ public:
+  SparseGram() = default;
+  /// newIndex[i] is the position of variable i in the permuted matrix (empty: identity).
+  SparseGram(const StackedJacobian& J, std::span<const int> newIndex);
+
+  int size() const { return n_; }
+  int nonZeros() const { return static_cast<int>(rowIndex_.size()); }
+  const std::vector<int>& colStart() const { return colStart_; }
+  const std::vector<int>& rowIndex() const { return rowIndex_; }
+  /// Index into the value array of the diagonal entry of (unpermuted) variable i.
+  int diagonalIndex(int i) const { return diagonal_[i]; }
+  /// Unpermuted variables (a, b) of value entry k.
+  int entryVariableA(int k) const { return entryA_[k]; }
+  int entryVariableB(int k) const { return entryB_[k]; }
+
+  /// values = J^T diag(w) J (diagonal entries included, no damping). Rows with w = 0 are skipped.
+  void assemble(const StackedJacobian& J, const Eigen::VectorXd& w, std::span<double> values) const;
+
+ private:
+  int n_ = 0;
+  std::vector<int> colStart_, rowIndex_;
+  std::vector<int> pairStart_;   ///< per J row: first entry in pairTarget_
+  std::vector<int> pairTarget_;  ///< value index of each (a <= b) entry pair of each row
+  std::vector<int> diagonal_, entryA_, entryB_;
+};
+
+/// A fill-reducing permutation for the Gram pattern of J: AMD (Eigen::AMDOrdering) or the
+/// natural order, whichever gives fewer nonzeros in L (banded matrices often prefer natural).
+/// Returns newIndex (see SparseGram).
+std::vector<int> fillReducingOrdering(const StackedJacobian& J);
+
+/// Sparse LDL^T of a symmetric positive definite matrix given by its upper triangle (CSC).
+class SparseLdlt {
+ public:
+  /// Symbolic analysis of the pattern (elimination tree, column counts of L).
+  void analyze(int n, std::span<const int> colStart, std::span<const int> rowIndex);
+  /// Numeric factorisation of values in the analysed pattern. False when a pivot is not
+  /// positive (relative to the diagonal), i.e. the matrix is not numerically positive definite.
+  bool factorize(std::span<const double> values);
+  /// b <- A^{-1} b.
+  void solveInPlace(Eigen::VectorXd& b) const;
+  /// Nonzeros of L below the diagonal.
+  int factorNonZeros() const { return lp_.empty() ? 0 : lp_.back(); }
+
+ private:
+  int n_ = 0;
+  std::vector<int> colStart_, rowIndex_;
+  std::vector<int> parent_, lnz_, lp_, li_, flag_, pattern_;
+  std::vector<double> lx_, d_, y_;
+};
+
+}  // namespace baustelle

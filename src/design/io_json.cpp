@@ -38,7 +38,7 @@ class PathTrackingBuilder {
   bool key(Json::string_t& k) {
     Frame& top = stack_.back();
     if (top.value->contains(k)) {
-      throw InputError(file_, path() + "/" + pointerEscape(k),
+      throw InputError(file_, containerPath() + "/" + pointerEscape(k),
                        fmt::format("duplicate key \"{}\"", k));
     }
     top.key = k;
@@ -80,10 +80,18 @@ class PathTrackingBuilder {
   std::string component(const Frame& f) const {
     return f.array ? std::to_string(f.count) : pointerEscape(f.key);
   }
+  // Path of the innermost open container.
+  std::string containerPath() const {
+    std::string p;
+    for (size_t i = 0; i + 1 < stack_.size(); ++i) p.append("/").append(stack_[i].child);
+    return p;
+  }
+  // Path of the value being read.
   std::string path() const {
     std::string p;
-    for (size_t i = 0; i + 1 < stack_.size(); ++i) p += "/" + stack_[i].child;
-    if (!stack_.empty()) p += "/" + component(stack_.back());
+    // Appending piecewise: GCC 12 -O3 warns (-Wrestrict, a false positive) on "/" + string.
+    for (size_t i = 0; i + 1 < stack_.size(); ++i) p.append("/").append(stack_[i].child);
+    if (!stack_.empty()) p.append("/").append(component(stack_.back()));
     return p;
   }
   // Inserts v into the open container (or makes it the root); returns where it went.
@@ -296,7 +304,7 @@ void checkPartGeometry(Part& part, const JsonAt& pj, const LoadOptions& options)
   if (!p) return;
   const bool fixable = p.kind == Kind::kNotConvex || p.kind == Kind::kNotPlanar;
   if (fixable && options.hull_nonconvex) {
-    spdlog::warn("{}: {}: part \"{}\" {}; using its convex hull", pj.file(), pj.path(), part.id,
+    spdlog::warn("{}: {}: part \"{}\": {}; using its convex hull", pj.file(), pj.path(), part.id,
                  p.message);
     part.geometry = convexHull(part.geometry.vertices);
     return;

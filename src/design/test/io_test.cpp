@@ -17,6 +17,7 @@
 
 #include "design/error.hpp"
 #include "design/finalize.hpp"
+#include "design/generate.hpp"
 
 namespace baustelle {
 namespace {
@@ -232,6 +233,18 @@ TEST(JsonFormatTest, RoundTripIsBitwiseIdentical) {
   int files = 0;
   for ([[maybe_unused]] const auto& entry : fs::directory_iterator(dir.path())) ++files;
   EXPECT_EQ(files, 1);
+}
+
+TEST(JsonFormatTest, GeneratedDesignsRoundTripBitwise) {
+  const TempDir dir;
+  for (const std::string& name : generatorNames()) {
+    SCOPED_TRACE(name);
+    const Design generated = generateDesign(name);
+    const fs::path path = dir.path() / (name + ".json");
+    writeDesign(generated, path);
+    const Design loaded = loadDesign(path);
+    expectIdentical(generated, loaded);
+  }
 }
 
 TEST(JsonFormatTest, RoundTripOfDetectedInterfaces) {

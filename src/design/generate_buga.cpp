@@ -256,6 +256,58 @@ void clip(ClipPolytope& poly, const Vec3& w, double r, int label, double eps) {
   poly = std::move(out);
 }
 
+/// For every seed the k nearest seeds (itself included), nearest first, via a uniform bucket grid:
+/// after scanning the rings of buckets up to r around a seed, every unscanned seed is at least
+/// r bucket widths away.
+std::vector<std::vector<int>> nearestSeeds(const std::vector<Vec2>& seeds, int k) {
+  const int n = static_cast<int>(seeds.size());
+  Vec2 lo = Vec2::Constant(std::numeric_limits<double>::infinity()), hi = -lo;
+  for (const Vec2& p : seeds) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const Vec2 size = (hi - lo).cwiseMax(1e-9);
+  const double h = std::max(std::sqrt(size.x() * size.y() / n), 1e-9 + 1e-3 * size.maxCoeff());
+  const int nx = std::max(1, static_cast<int>(size.x() / h) + 1);
+  const int ny = std::max(1, static_cast<int>(size.y() / h) + 1);
+  auto bucketOf = [&](const Vec2& p) {
+    return Eigen::Vector2i(std::clamp(static_cast<int>((p.x() - lo.x()) / h), 0, nx - 1),
+                           std::clamp(static_cast<int>((p.y() - lo.y()) / h), 0, ny - 1));
+  };
+  std::vector<std::vector<int>> buckets(nx * ny);
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2i b = bucketOf(seeds[i]);
+    buckets[b.y() * nx + b.x()].push_back(i);
+  }
+  std::vector<std::vector<int>> nearest(n);
+  std::vector<std::pair<double, int>> found;
+  for (int i = 0; i < n; ++i) {
+    const Eigen::Vector2i c = bucketOf(seeds[i]);
+    found.clear();
+    for (int r = 0;; ++r) {
+      for (int y = c.y() - r; y <= c.y() + r; ++y) {
+        for (int x = c.x() - r; x <= c.x() + r; ++x) {
+          if (x < 0 || y < 0 || x >= nx || y >= ny) continue;
+          if (std::max(std::abs(x - c.x()), std::abs(y - c.y())) != r) continue;  // ring only
+          for (int j : buckets[y * nx + x])
+            found.emplace_back((seeds[j] - seeds[i]).squaredNorm(), j);
+        }
+      }
+      const bool all_seen = r >= std::max(nx, ny);
+      if (static_cast<int>(found.size()) >= k || all_seen) {
+        std::nth_element(found.begin(), found.begin() + (std::min<size_t>(k, found.size()) - 1),
+                         found.end());
+        const double kth = found[std::min<size_t>(k, found.size()) - 1].first;
+        if (all_seen || kth <= (r * h) * (r * h)) break;
+      }
+    }
+    std::sort(found.begin(), found.end());
+    for (int m = 0; m < k && m < static_cast<int>(found.size()); ++m)
+      nearest[i].push_back(found[m].second);
+  }
+  return nearest;
+}
+
 class BugaBuilder {
  public:
   BugaBuilder(const Shell& shell, double thickness, int clip_neighbours)
@@ -279,16 +331,7 @@ class BugaBuilder {
       normals_[i] = m / m.norm();
       heights_[i] = tangents_[i].c / m.norm();
     }
-    nearest_.assign(n, {});
-    std::vector<int> order(n);
-    const int k = std::min(clip_neighbours_ + 1, n);
-    for (int i = 0; i < n; ++i) {
-      std::iota(order.begin(), order.end(), 0);
-      std::partial_sort(order.begin(), order.begin() + k, order.end(), [&](int u, int v) {
-        return (seeds_[u] - seeds_[i]).squaredNorm() < (seeds_[v] - seeds_[i]).squaredNorm();
-      });
-      nearest_[i].assign(order.begin(), order.begin() + k);
-    }
+    nearest_ = nearestSeeds(seeds_, std::min(clip_neighbours_ + 1, n));
   }
   const std::vector<Vec2>& seeds() const { return seeds_; }
   const Vec3& normal(int i) const { return normals_[i]; }

@@ -3,8 +3,9 @@
 // synthetic neighbour graph of the BUGA pavilion's size (hexagonal cells, mean degree ~5.6,
 // 16 ground parts).
 //
-// Counters: expansions_per_ms = states whose applicable actions were enumerated (and, for the
-// successor benchmark, every successor built) per millisecond of wall time.
+// Counters are rates per second of CPU time (the machine is shared): expansions = states whose
+// applicable actions were enumerated (and, for the successor benchmark, every successor built);
+// divide by 1000 for expansions per millisecond.
 
 #include <benchmark/benchmark.h>
 
@@ -118,24 +119,26 @@ void BM_ApplicableAndSuccessors(benchmark::State& state) {
       successors += app.size();
     }
   }
-  state.counters["expansions_per_ms"] =
-      benchmark::Counter(static_cast<double>(expansions) / 1000.0, benchmark::Counter::kIsRate);
-  state.counters["successors_per_ms"] =
-      benchmark::Counter(static_cast<double>(successors) / 1000.0, benchmark::Counter::kIsRate);
+  state.counters["expansions_rate"] =
+      benchmark::Counter(static_cast<double>(expansions), benchmark::Counter::kIsRate);
+  state.counters["successors_rate"] =
+      benchmark::Counter(static_cast<double>(successors), benchmark::Counter::kIsRate);
   state.counters["mean_branching"] =
       static_cast<double>(successors) / static_cast<double>(std::max<std::size_t>(expansions, 1));
 }
 BENCHMARK(BM_ApplicableAndSuccessors)->Unit(benchmark::kMicrosecond);
 
 // One subgoal's skeleton enumeration from a half-built structure, as the planner calls it.
-// Arguments: n_h, pruning on (1) or off (0).
+// Arguments: n_h, pruning on (1) or off (0), max_open (0: no limit, 1: one part at a time),
+// expansion budget in thousands.
 void BM_EnumerateSkeletons(benchmark::State& state) {
   const Fixture& f = fixture();
   const State root = halfBuilt(f, 188);
   SkeletonSearchOptions opt;
   opt.n_h = static_cast<int>(state.range(0));
   opt.prune = state.range(1) != 0;
-  opt.max_expansions = 200000;
+  opt.max_open = static_cast<int>(state.range(2));
+  opt.max_expansions = static_cast<std::size_t>(state.range(3)) * 1000;
   SkeletonSearchWorkspace ws;
   std::size_t expansions = 0, skeletons = 0;
   bool exhausted = true;
@@ -145,19 +148,21 @@ void BM_EnumerateSkeletons(benchmark::State& state) {
     skeletons = r.skeletons.size();
     exhausted = exhausted && r.exhausted;
   }
-  state.counters["expansions_per_ms"] =
-      benchmark::Counter(static_cast<double>(expansions) / 1000.0, benchmark::Counter::kIsRate);
+  state.counters["expansions_rate"] =
+      benchmark::Counter(static_cast<double>(expansions), benchmark::Counter::kIsRate);
   state.counters["expansions"] =
       static_cast<double>(expansions) / static_cast<double>(state.iterations());
   state.counters["skeletons"] = static_cast<double>(skeletons);
   state.counters["exhausted"] = exhausted ? 1 : 0;
 }
 BENCHMARK(BM_EnumerateSkeletons)
-    ->Args({1, 1})
-    ->Args({1, 0})
-    ->Args({2, 1})
-    ->Args({2, 0})
-    ->Args({3, 1})
+    ->Args({1, 1, 0, 200})
+    ->Args({1, 0, 0, 200})
+    ->Args({2, 1, 0, 200})
+    ->Args({2, 0, 0, 200})
+    ->Args({2, 1, 1, 200})
+    ->Args({3, 1, 1, 2000})
+    ->Args({3, 1, 0, 2000})
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -73,7 +73,7 @@ Problem constructionProblem(const ConstructionSpec& spec, const std::string& nam
   return p;
 }
 
-int ConstructionIndex::part_of_object(int object) const {
+int ConstructionIndex::partOfObject(int object) const {
   return object >= 0 && object < static_cast<int>(object_to_part.size()) ? object_to_part[object]
                                                                          : -1;
 }

@@ -43,7 +43,7 @@ struct ConstructionIndex {
   std::vector<int> instock, lifted, placed;         ///< atom ids per part
   std::vector<int> crane_holds, mobile_holds;       ///< (holds crane p), (holds mobile p)
   std::vector<int> pick, lift_up, handover, place;  ///< action ids with the first crane/mobile
-  int part_of_object(int object) const;             ///< part index of an object, or -1
+  int partOfObject(int object) const;               ///< part index of an object, or -1
   std::vector<int> object_to_part;
 };
 

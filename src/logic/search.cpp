@@ -289,6 +289,7 @@ SkeletonSearchResult SkeletonSearch::run() {
         ws_.new_focus.push_back(obj);
         open += !holdsAfter(g);
       }
+      if (o_.max_open > 0 && open > o_.max_open) continue;
       if (o_.prune) {
         if (achieved + open > n_h) continue;
         bool ok = true;

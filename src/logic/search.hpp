@@ -84,7 +84,11 @@ struct SkeletonSearchOptions {
   std::size_t max_nodes = 4'000'000;  ///< generated nodes kept (12 bytes each)
   std::size_t max_skeletons = 0;      ///< stop after this many skeletons; 0: no limit
   int max_length = 0;                 ///< longest skeleton in actions; 0: no limit
-  bool prune = true;                  ///< support-rank pruning (exact, see the file comment)
+  /// Most objects handled but not yet placed at any time. 1: one part at a time (the crane
+  /// does not fetch the next part before the last one is placed), which keeps only one
+  /// interleaving per placement order and shrinks the tree several-fold at n_h = 3; 0: no limit.
+  int max_open = 0;
+  bool prune = true;  ///< support-rank pruning (exact, see the file comment)
 };
 
 struct SkeletonSearchResult {

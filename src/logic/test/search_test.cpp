@@ -100,6 +100,19 @@ TEST(SkeletonSearch, ChainWithGroundPartsAtBothEnds) {
     EXPECT_EQ(asSet(r2.skeletons), want) << describe(in.task, asSet(r2.skeletons));
     EXPECT_TRUE(r2.exhausted);
   }
+  // One part at a time: only the sequential interleaving of each ordered pair remains.
+  SkeletonSearchOptions sequential;
+  sequential.n_h = 2;
+  sequential.max_open = 1;
+  std::set<Skeleton> want_sequential;
+  for (auto [a, b] : std::vector<std::pair<int, int>>{{0, 1}, {0, 3}, {3, 2}, {3, 0}}) {
+    Skeleton k = single(in.ix, a);
+    const Skeleton kb = single(in.ix, b);
+    k.insert(k.end(), kb.begin(), kb.end());
+    want_sequential.insert(k);
+  }
+  EXPECT_EQ(asSet(enumerateSkeletons(in.task, in.task.initial, sequential).skeletons),
+            want_sequential);
   // Pruning never picks p1 or p2 for n_h = 1: far fewer expansions than the plain search.
   EXPECT_LT(search(in, in.task.initial, 1, true).expansions,
             search(in, in.task.initial, 1, false).expansions);
@@ -127,7 +140,7 @@ void expectValidSkeleton(const Instance& in, const State& root, const Skeleton& 
   for (int a : k) {
     ASSERT_TRUE(isApplicable(in.task, s, a)) << skeletonText(in.task, k);
     for (int obj : in.task.actionArgs(a)) {
-      if (in.ix.part_of_object(obj) >= 0) handled.insert(in.ix.part_of_object(obj));
+      if (in.ix.partOfObject(obj) >= 0) handled.insert(in.ix.partOfObject(obj));
     }
     s = successor(in.task, s, a);
   }

@@ -23,7 +23,7 @@ function(baustelle_module name)
       target_compile_definitions(${name}_test PRIVATE BAUSTELLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
       gtest_discover_tests(${name}_test DISCOVERY_MODE PRE_TEST
                            WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
-                           PROPERTIES LABELS "unit;${name}")
+                           PROPERTIES LABELS unit)
     endif()
   endif()
 endfunction()

@@ -13,7 +13,8 @@
                           never bends below its joint)
     q5 mobile_wrist_roll  revolute about the arm's axis
   Tool frame: mobile_gripper, at the gripper's tip on the arm axis, 3.8 m from the pivot.
-  Reach of mobile_gripper: height 0.15 m (lift low, arm level) to 6.5 + 3.8 sin(1.45) = 10.27 m.
+  Reach of mobile_gripper: height 0.1 m (lift low, arm level; the arm then clears the ground by
+  2 cm) to 6.5 + 3.8 sin(1.45) = 10.27 m; horizontally 0.45 + 3.8 cos(pitch) from the yaw axis.
 
   Collision geometry: base box, mast, arm, gripper.
   Mast trick: the lift is a telescopic mast, whose length URDF cannot make follow q3. The mast is
@@ -63,13 +64,13 @@
     </collision>
   </link>
 
-  <!-- The mast stands at the base's front edge so the arm can go down to 0.15 m. -->
+  <!-- The mast stands at the base's front edge so the arm can go down to 0.1 m. -->
   <joint name="mobile_lift" type="prismatic">
     <parent link="mobile_base"/>
     <child link="mobile_mast"/>
     <origin xyz="0.45 0 0"/>
     <axis xyz="0 0 1"/>
-    <limit lower="0.15" upper="6.5" effort="1e4" velocity="0.5"/>
+    <limit lower="0.1" upper="6.5" effort="1e4" velocity="0.5"/>
   </joint>
 
   <link name="mobile_mast">

@@ -8,9 +8,3 @@ if(BAUSTELLE_BUILD_BENCH AND NOT EXISTS ${PROJECT_SOURCE_DIR}/bench/CMakeLists.t
   target_link_libraries(robot_bench PRIVATE baustelle::robot benchmark::benchmark_main)
   target_compile_definitions(robot_bench PRIVATE BAUSTELLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
-
-# Temporary until the lead lists "site" after "robot" in the top-level module loop; src/site's
-# CMakeLists.txt returns early when it is processed a second time.
-if(EXISTS ${PROJECT_SOURCE_DIR}/src/site/CMakeLists.txt)
-  add_subdirectory(${PROJECT_SOURCE_DIR}/src/site ${CMAKE_BINARY_DIR}/src/site-via-robot)
-endif()

@@ -29,6 +29,15 @@ double violationOf(const NlpEvaluation& e) {
 }
 
 enum class InnerExit { kConverged, kStuck, kIterationLimit, kTimeLimit };
+
+/// Birgin and Martinez's initial penalty (ALGENCAN, "Practical Augmented Lagrangian Methods for
+/// Constrained Optimization", SIAM 2014): 10 max(1, f) / max(1, |c+|^2 / 2), which balances
+/// cost and penalty at the start whatever the scale of the cost.
+double automaticPenalty(const NlpEvaluation& e, double maxPenalty) {
+  const double violation2 = e.equalities.squaredNorm() + e.inequalities.cwiseMax(0.0).squaredNorm();
+  const double mu = 10.0 * std::max(1.0, costOf(e)) / std::max(1.0, 0.5 * violation2);
+  return std::clamp(mu, 1e-8, maxPenalty);
+}
 }  // namespace
 
 /// Everything sized once per problem structure.
@@ -41,14 +50,18 @@ struct AugmentedLagrangianSolver::Workspace {
   std::vector<int> newIndex;  // variable -> position in the permuted system
 
   NlpEvaluation current, trial;
-  Eigen::VectorXd x, xTrial, step, dx, rhs;
+  Eigen::VectorXd x, xTrial, xOuterStart, step, dx, rhs;
   Eigen::VectorXd weights, shifted;  // w and rho of Phi (stacked rows)
   Eigen::VectorXd weightedResidual;  // w .* rho
   Eigen::VectorXd gradient;          // J^T W rho (half the gradient of Phi)
   Eigen::VectorXd Js;                // J * step
+  Eigen::VectorXd modelGradient;     // gradient + H dx (bound refinement)
   Eigen::VectorXd kappa, lambda;
   std::vector<double> gramValues, systemValues;
-  std::vector<char> fixed;  // variable held at its bound in this step
+  std::vector<signed char> fixed;  // -1 / +1: held at its lower / upper bound in this step
+  Eigen::VectorXd displacement;    // bound - x for fixed variables
+  Eigen::VectorXd cauchy, candidate, direction;  // bounded step search
+  Eigen::VectorXd rowScratch;                    // size m
   Eigen::VectorXd lower, upper;
   bool hasBounds = false;
 
@@ -71,10 +84,17 @@ struct AugmentedLagrangianSolver::Workspace {
     trial.resize(s);
     x.setZero(n);
     xTrial.setZero(n);
+    xOuterStart.setZero(n);
     step.setZero(n);
     dx.setZero(n);
     rhs.setZero(n);
     gradient.setZero(n);
+    modelGradient.setZero(n);
+    displacement.setZero(n);
+    cauchy.setZero(n);
+    candidate.setZero(n);
+    direction.setZero(n);
+    rowScratch.setZero(m);
     weights.setZero(m);
     shifted.setZero(m);
     weightedResidual.setZero(m);
@@ -117,6 +137,165 @@ struct AugmentedLagrangianSolver::Workspace {
     const std::array<const Eigen::VectorXd*, 3> values = {&e.residualJacobian, &e.equalityJacobian,
                                                           &e.inequalityJacobian};
     J.load(values);
+  }
+
+  /// dx minimising the damped Gauss-Newton model 2 b^T dx + dx^T (A + delta I) dx on the face
+  /// where fixed[i] = -1 / +1 holds variable i at its lower / upper bound (dx_i = bound - x_i:
+  /// its row and column become the identity, the coupling moves to the right-hand side; the
+  /// pattern never changes). False when the factorisation fails.
+  bool solveOnFace(double damping) {
+    std::copy(gramValues.begin(), gramValues.end(), systemValues.begin());
+    for (int i = 0; i < n; ++i) systemValues[gram.diagonalIndex(i)] += damping;
+    bool anyFixed = false;
+    for (int i = 0; i < n; ++i) {
+      displacement[i] = fixed[i] < 0 ? lower[i] - x[i] : fixed[i] > 0 ? upper[i] - x[i] : 0.0;
+      anyFixed = anyFixed || fixed[i] != 0;
+      modelGradient[i] = -gradient[i];
+    }
+    if (anyFixed) {
+      for (int k = 0; k < gram.nonZeros(); ++k) {
+        const int a = gram.entryVariableA(k), b = gram.entryVariableB(k);
+        if (!fixed[a] && !fixed[b]) continue;
+        if (a != b) {
+          if (!fixed[a]) modelGradient[a] -= gramValues[k] * displacement[b];
+          if (!fixed[b]) modelGradient[b] -= gramValues[k] * displacement[a];
+        }
+        systemValues[k] = 0.0;
+      }
+      for (int i = 0; i < n; ++i)
+        if (fixed[i]) {
+          systemValues[gram.diagonalIndex(i)] = 1.0;
+          modelGradient[i] = displacement[i];
+        }
+    }
+    if (!ldlt.factorize(systemValues)) return false;
+    for (int i = 0; i < n; ++i) rhs[newIndex[i]] = modelGradient[i];
+    ldlt.solveInPlace(rhs);
+    for (int i = 0; i < n; ++i) dx[i] = rhs[newIndex[i]];
+    return true;
+  }
+
+  /// Damped model m(s) = 2 b^T s + s^T (J^T W J + delta I) s (Phi(x + s) - Phi(x) to second
+  /// order, plus the damping term). Uses Js as scratch.
+  double model(const Eigen::VectorXd& s, double damping) {
+    J.multiply(s, Js);
+    return 2.0 * gradient.dot(s) + Js.cwiseAbs2().dot(weights) + damping * s.squaredNorm();
+  }
+
+  /// candidate = P(x + v) - x, the step to the projection of x + v onto the box.
+  void projectedStep(const Eigen::VectorXd& v, Eigen::VectorXd& out) const {
+    out = (x + v).cwiseMax(lower).cwiseMin(upper) - x;
+  }
+
+  /// out = b + (J^T W J + delta I) s, the gradient of m/2 at s. Uses Js and rowScratch.
+  void modelGradientAt(const Eigen::VectorXd& s, double damping, Eigen::VectorXd& out) {
+    J.multiply(s, Js);
+    rowScratch = weights.cwiseProduct(Js);
+    J.multiplyTransposed(rowScratch, out);
+    out += gradient + damping * s;
+  }
+
+  bool insideBox(const Eigen::VectorXd& s) const {
+    for (int i = 0; i < n; ++i)
+      if (x[i] + s[i] < lower[i] || x[i] + s[i] > upper[i]) return false;
+    return true;
+  }
+
+  /// The damped Gauss-Newton step within the box, i.e. an approximate minimiser of the model m
+  /// over the box, in the manner of Moré and Toraldo ("On the solution of large quadratic
+  /// programming problems with bound constraints", SIAM J. Optim. 1(1), 1991) and TRON:
+  /// (1) if the unconstrained step stays in the box, take it (one solve: the usual case);
+  /// (2) otherwise a Cauchy step along the projected steepest-descent path, backtracked until m
+  /// decreases sufficiently; (3) up to kRounds times: hold the variables that are on a bound
+  /// with the model gradient pointing outwards, minimise m over the others (one solve on the
+  /// fixed pattern), and search along the projected path towards that minimiser keeping m
+  /// decreasing. Every step thus decreases the model at least as much as the Cauchy step, and
+  /// many bounds become active at once. (Clipping the plain Newton step instead zig-zags along
+  /// active bounds and can lose descent.) Leaves the step in dx; false when a factorisation
+  /// fails.
+  bool boundedStep(double damping) {
+    constexpr int kRounds = 4;
+    std::fill(fixed.begin(), fixed.end(), 0);
+    if (!solveOnFace(damping)) return false;
+    if (!hasBounds || insideBox(dx)) return true;
+
+    // (2) Cauchy step: steepest descent -b without the bound-blocked components.
+    for (int i = 0; i < n; ++i)
+      candidate[i] =
+          (x[i] <= lower[i] && gradient[i] > 0.0) || (x[i] >= upper[i] && gradient[i] < 0.0)
+              ? 0.0
+              : -gradient[i];
+    const double slope = candidate.squaredNorm();  // -b^T d
+    cauchy.setZero();
+    double mCurrent = 0.0;
+    if (slope > 0.0) {
+      const double curvature = model(candidate, damping) + 2.0 * slope;  // d^T (A + delta I) d
+      double t = curvature > 0.0 ? slope / curvature : 1.0;
+      for (int k = 0; k < 30; ++k, t *= 0.5) {
+        projectedStep(t * candidate, cauchy);
+        mCurrent = model(cauchy, damping);
+        if (mCurrent <= 0.01 * 2.0 * gradient.dot(cauchy)) break;
+      }
+      if (!(mCurrent < 0.0)) {
+        cauchy.setZero();
+        mCurrent = 0.0;
+      }
+    }
+
+    // (3) Face minimisations with projected searches, starting at the Cauchy point.
+    for (int round = 0; round < kRounds; ++round) {
+      modelGradientAt(cauchy, damping, modelGradient);
+      for (int i = 0; i < n; ++i) {
+        const double xi = x[i] + cauchy[i];
+        fixed[i] = xi <= lower[i] && modelGradient[i] > 0.0   ? -1
+                   : xi >= upper[i] && modelGradient[i] < 0.0 ? 1
+                                                              : 0;
+      }
+      if (!solveOnFace(damping)) return false;
+      bool accepted = false, clipped = false;
+      double alpha = 1.0;
+      for (int k = 0; k < 10 && !accepted; ++k, alpha *= 0.5) {
+        direction = cauchy + alpha * (dx - cauchy);
+        projectedStep(direction, candidate);
+        const double mCandidate = model(candidate, damping);
+        if (mCandidate <= mCurrent) {
+          accepted = true;
+          clipped = (candidate - direction).cwiseAbs().maxCoeff() > 0.0;
+          mCurrent = mCandidate;
+          cauchy = candidate;
+        }
+      }
+      if (!accepted || (alpha == 1.0 && !clipped)) break;
+    }
+    dx = cauchy;
+    return true;
+  }
+
+  /// How close x is to a stationary point of the violation |c+|^2 (c+ = [h; max(0, g)]):
+  /// |P(Jc^T c+)|_inf / (|c+|_inf max_j |grad c_j|), P dropping components blocked by a bound.
+  /// Near 0 means no direction reduces the violation: the constraints are locally infeasible.
+  /// Needs the Jacobian of `current` loaded.
+  double violationStationarity() {
+    rowScratch.setZero();
+    double largest = 0.0, rowNorm = 0.0;
+    for (int r = nr; r < m; ++r) {
+      const double c = r < nr + nh ? current.equalities[r - nr]
+                                   : std::max(0.0, current.inequalities[r - nr - nh]);
+      rowScratch[r] = c;
+      largest = std::max(largest, std::abs(c));
+      double norm2 = 0.0;
+      for (int p = J.rowStart()[r]; p < J.rowStart()[r + 1]; ++p)
+        norm2 += J.values()[p] * J.values()[p];
+      rowNorm = std::max(rowNorm, std::sqrt(norm2));
+    }
+    J.multiplyTransposed(rowScratch, candidate);
+    double projected = 0.0;
+    for (int i = 0; i < n; ++i) {
+      const bool blocked = hasBounds && ((x[i] <= lower[i] && candidate[i] > 0.0) ||
+                                         (x[i] >= upper[i] && candidate[i] < 0.0));
+      if (!blocked) projected = std::max(projected, std::abs(candidate[i]));
+    }
+    return largest > 0.0 && rowNorm > 0.0 ? projected / (largest * rowNorm) : 0.0;
   }
 
   void project(Eigen::VectorXd& v) const {
@@ -183,6 +362,7 @@ NlpResult AugmentedLagrangianSolver::solve(NlpProblem& problem, const NlpStart& 
   checkEvaluation(s, w.current);
 
   const bool constrained = w.nh + w.ng > 0;
+  if (!(mu > 0.0)) mu = automaticPenalty(w.current, o.maxPenalty);
   double phi = w.merit(w.current, mu, true);
   double damping = o.initialDamping;
   double previousViolation = violationOf(w.current);
@@ -198,31 +378,11 @@ NlpResult AugmentedLagrangianSolver::solve(NlpProblem& problem, const NlpStart& 
       if (seconds(t0) > o.timeBudget) return InnerExit::kTimeLimit;
       w.weightedResidual = w.weights.cwiseProduct(w.shifted);
       w.J.multiplyTransposed(w.weightedResidual, w.gradient);
-      bool anyFixed = false;
-      if (w.hasBounds)
-        for (int i = 0; i < n; ++i) {
-          const bool f = (w.x[i] <= w.lower[i] && w.gradient[i] > 0.0) ||
-                         (w.x[i] >= w.upper[i] && w.gradient[i] < 0.0);
-          w.fixed[i] = f;
-          anyFixed = anyFixed || f;
-        }
       w.gram.assemble(w.J, w.weights, w.gramValues);
       for (;;) {  // damping retries
-        std::copy(w.gramValues.begin(), w.gramValues.end(), w.systemValues.begin());
-        for (int i = 0; i < n; ++i) w.systemValues[w.gram.diagonalIndex(i)] += damping;
-        if (anyFixed) {
-          for (int k = 0; k < w.gram.nonZeros(); ++k)
-            if (w.fixed[w.gram.entryVariableA(k)] || w.fixed[w.gram.entryVariableB(k)])
-              w.systemValues[k] = 0.0;
-          for (int i = 0; i < n; ++i)
-            if (w.fixed[i]) w.systemValues[w.gram.diagonalIndex(i)] = 1.0;
-        }
-        ++result.innerIterations;
         bool decreased = false;
-        if (w.ldlt.factorize(w.systemValues)) {
-          for (int i = 0; i < n; ++i) w.rhs[w.newIndex[i]] = w.fixed[i] ? 0.0 : -w.gradient[i];
-          w.ldlt.solveInPlace(w.rhs);
-          for (int i = 0; i < n; ++i) w.dx[i] = w.rhs[w.newIndex[i]];
+        ++result.innerIterations;
+        if (w.boundedStep(damping)) {
           w.xTrial = w.x + w.dx;
           w.project(w.xTrial);
           w.step = w.xTrial - w.x;
@@ -262,13 +422,15 @@ NlpResult AugmentedLagrangianSolver::solve(NlpProblem& problem, const NlpStart& 
     return InnerExit::kIterationLimit;
   };
 
-  Eigen::VectorXd xOuterStart = w.x;  // the one allocation of the loop, before it
   for (int outer = 0; outer < o.maxOuterIterations && !failed; ++outer) {
     ++result.outerIterations;
-    xOuterStart = w.x;
+    w.xOuterStart = w.x;
     const InnerExit exit = innerLoop();
     const double violation = violationOf(w.current);
-    const double moved = (w.x - xOuterStart).cwiseAbs().maxCoeff();
+    const double moved = (w.x - w.xOuterStart).cwiseAbs().maxCoeff();
+    if (o.onOuterIteration)
+      o.onOuterIteration({result.outerIterations, result.innerIterations, costOf(w.current),
+                          violation, mu, moved});
     if (constrained) {
       // First-order multiplier update: the KKT multipliers of the inner solution.
       w.kappa += 2.0 * mu * w.current.equalities;
@@ -290,7 +452,8 @@ NlpResult AugmentedLagrangianSolver::solve(NlpProblem& problem, const NlpStart& 
       result.status = NlpStatus::kConverged;
       break;
     }
-    if (violation > o.constraintTolerance && violation > 0.9 * previousViolation)
+    if (violation > o.constraintTolerance && violation > 0.9 * previousViolation &&
+        w.violationStationarity() <= 1e-2)
       ++stalls;
     else
       stalls = 0;

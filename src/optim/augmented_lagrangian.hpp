@@ -50,12 +50,23 @@
 // inner loop (evaluation, Jacobian gather, J^T W J scatter, LDL^T, solve) is allocation-free.
 // Deterministic: no randomness, fixed iteration order.
 
+#include <functional>
 #include <limits>
 #include <memory>
 
 #include "optim/nlp.hpp"
 
 namespace baustelle {
+
+/// Progress after one outer iteration, for logging and any-time use (see options.onOuterIteration).
+struct AugmentedLagrangianProgress {
+  int outerIteration = 0;   ///< 1-based
+  int innerIterations = 0;  ///< total so far
+  double cost = 0.0;        ///< sum r^2 at the current x
+  double violation = 0.0;   ///< max(|h|, max(0, g)) at the current x
+  double penalty = 0.0;     ///< mu used in this outer iteration
+  double moved = 0.0;       ///< inf-norm of the change of x in this outer iteration
+};
 
 /// Options of AugmentedLagrangianSolver. Defaults suit problems scaled to O(1) (metres,
 /// radians); planning layers usually loosen the tolerances.
@@ -74,17 +85,20 @@ struct AugmentedLagrangianOptions {
   /// Wall-clock budget per solve in seconds; the best iterate so far is returned on expiry.
   double timeBudget = std::numeric_limits<double>::infinity();
 
-  /// Initial penalty mu (ignored when NlpStart::penalty > 0). Larger: fewer outer iterations,
+  /// Initial penalty mu (ignored when NlpStart::penalty > 0); <= 0 picks it from the initial
+  /// point as 10 max(1, cost) / max(1, |c+|^2 / 2) (Birgin and Martinez, ALGENCAN), which
+  /// balances cost and penalty whatever the cost's scale. Larger: fewer outer iterations,
   /// worse conditioning.
-  double initialPenalty = 1.0;
+  double initialPenalty = 0.0;
   /// mu *= penaltyGrowth when an outer iteration reduced the violation by less than
   /// violationDecrease (factor).
   double penaltyGrowth = 10.0;
   double violationDecrease = 0.25;
   /// Upper limit for mu (conditioning).
   double maxPenalty = 1e8;
-  /// Consecutive outer iterations without a 10% drop in violation (above tolerance) after which
-  /// the problem is declared infeasible.
+  /// Consecutive outer iterations without a 10% drop in violation (above tolerance), at a point
+  /// where no direction reduces the violation (|P Jc^T c+| <= 1e-2 |c+| |grad c|), after which
+  /// the problem is declared (locally) infeasible.
   int infeasibleStallIterations = 4;
 
   /// Levenberg-Marquardt damping delta added to the diagonal of the normal equations: initial
@@ -92,6 +106,9 @@ struct AugmentedLagrangianOptions {
   double initialDamping = 1e-3;
   double minDamping = 1e-12;
   double maxDamping = 1e12;
+
+  /// Called after every outer iteration when set (logging, any-time visualisation).
+  std::function<void(const AugmentedLagrangianProgress&)> onOuterIteration;
 };
 
 /// The augmented Lagrangian + Gauss-Newton solver (algorithm above). Keeps its workspace between

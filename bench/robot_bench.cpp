@@ -82,17 +82,16 @@ void BM_FkCollisionPosesAndPointJacobians(benchmark::State& state, const std::st
   state.counters["bodies"] = static_cast<double>(model.bodies.size());
 }
 
-BENCHMARK_CAPTURE(BM_ForwardKinematics, crane, std::string("crane"))
-    ->ComputeStatistics("median", benchmark::StatisticsMedian);
+BENCHMARK_CAPTURE(BM_ForwardKinematics, crane, std::string("crane"))->Unit(benchmark::kNanosecond);
 BENCHMARK_CAPTURE(BM_ForwardKinematics, mobile, std::string("mobile"))
-    ->ComputeStatistics("median", benchmark::StatisticsMedian);
+    ->Unit(benchmark::kNanosecond);
 BENCHMARK_CAPTURE(BM_FkAndAllFrameJacobians, crane, std::string("crane"))
-    ->ComputeStatistics("median", benchmark::StatisticsMedian);
+    ->Unit(benchmark::kNanosecond);
 BENCHMARK_CAPTURE(BM_FkAndAllFrameJacobians, mobile, std::string("mobile"))
-    ->ComputeStatistics("median", benchmark::StatisticsMedian);
+    ->Unit(benchmark::kNanosecond);
 BENCHMARK_CAPTURE(BM_FkCollisionPosesAndPointJacobians, crane, std::string("crane"))
-    ->ComputeStatistics("median", benchmark::StatisticsMedian);
+    ->Unit(benchmark::kNanosecond);
 BENCHMARK_CAPTURE(BM_FkCollisionPosesAndPointJacobians, mobile, std::string("mobile"))
-    ->ComputeStatistics("median", benchmark::StatisticsMedian);
+    ->Unit(benchmark::kNanosecond);
 
 }  // namespace

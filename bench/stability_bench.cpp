@@ -1,0 +1,140 @@
+// Stability bound and equilibrium LP timings on a synthetic shell: a dome of horizontal courses
+// with staggered joints (about 3 interfaces per part, like the BUGA pavilion's ~1000 interfaces
+// for 376 parts). State N = the first N parts, course by course. (Switch to the pavilion
+// generator once it lands.)
+
+#include <benchmark/benchmark.h>
+
+#include "stability/equilibrium.hpp"
+#include "stability/psi.hpp"
+#include "stability/test/design_builders.hpp"
+
+namespace baustelle {
+namespace {
+
+const StabilityModel& domeModel() {
+  static const StabilityModel model = makeStabilityModel(testing::courseDome());
+  return model;
+}
+
+int activeInterfaces(const StabilityModel& model, int n) {
+  int count = 0;
+  for (const ContactInterface& c : model.interfaces) count += (c.body0 < n && c.body1 < n);
+  return count;
+}
+
+void setCounters(benchmark::State& st, const StabilityModel& model, int n,
+                 const EquilibriumResult& r) {
+  st.counters["parts"] = n;
+  st.counters["interfaces"] = activeInterfaces(model, n);
+  st.counters["rows"] = r.rows;
+  st.counters["cols"] = r.columns;
+  st.counters["iters"] = r.iterations;
+  st.counters["stands"] = r.stands;
+  st.counters["objective"] = r.objective;
+}
+
+// Cold: build the LP and solve it with the dual simplex from the slack basis.
+void BM_EquilibriumCold(benchmark::State& st) {
+  const StabilityModel& model = domeModel();
+  const int n = static_cast<int>(st.range(0));
+  const std::vector<int> parts = testing::firstParts(n);
+  EquilibriumResult r;
+  for (auto _ : st) {
+    r = checkEquilibrium(model, parts);
+    benchmark::DoNotOptimize(r.objective);
+  }
+  setCounters(st, model, n, r);
+}
+BENCHMARK(BM_EquilibriumCold)->Arg(50)->Arg(200)->Arg(376)->Unit(benchmark::kMillisecond);
+
+// Warm: state N-1 solved; add part N-1 (free) and continue the primal simplex.
+void BM_EquilibriumWarmAddOne(benchmark::State& st) {
+  const StabilityModel& model = domeModel();
+  const int n = static_cast<int>(st.range(0));
+  const std::vector<int> parts = testing::firstParts(n);
+  EquilibriumSolver solver(model);
+  solver.solve(std::span(parts).first(n - 1));
+  solver.saveCheckpoint();
+  EquilibriumResult r;
+  for (auto _ : st) {
+    st.PauseTiming();
+    solver.restoreCheckpoint();
+    st.ResumeTiming();
+    r = solver.solve(parts);
+    benchmark::DoNotOptimize(r.objective);
+  }
+  setCounters(st, model, n, r);
+}
+BENCHMARK(BM_EquilibriumWarmAddOne)->Arg(50)->Arg(200)->Arg(376)->Unit(benchmark::kMillisecond);
+
+// Warm, as on site: part N-1 placed while held (fixed), then released: two solves.
+void BM_EquilibriumWarmPlaceRelease(benchmark::State& st) {
+  const StabilityModel& model = domeModel();
+  const int n = static_cast<int>(st.range(0));
+  const std::vector<int> parts = testing::firstParts(n);
+  const std::vector<int> held{n - 1};
+  EquilibriumSolver solver(model);
+  solver.solve(std::span(parts).first(n - 1));
+  solver.saveCheckpoint();
+  EquilibriumResult r;
+  for (auto _ : st) {
+    st.PauseTiming();
+    solver.restoreCheckpoint();
+    st.ResumeTiming();
+    solver.solve(parts, held);
+    r = solver.solve(parts);
+    benchmark::DoNotOptimize(r.objective);
+  }
+  setCounters(st, model, n, r);
+}
+BENCHMARK(BM_EquilibriumWarmPlaceRelease)
+    ->Arg(50)
+    ->Arg(200)
+    ->Arg(376)
+    ->Unit(benchmark::kMillisecond);
+
+// Every prefix 1..N of the order, warm-started: what the verifier does for a whole plan.
+void BM_EquilibriumSequenceWarm(benchmark::State& st) {
+  const StabilityModel& model = domeModel();
+  const int n = static_cast<int>(st.range(0));
+  const std::vector<int> parts = testing::firstParts(n);
+  int not_standing = 0;
+  for (auto _ : st) {
+    EquilibriumSolver solver(model);
+    not_standing = 0;
+    for (int j = 1; j <= n; ++j) not_standing += !solver.solve(std::span(parts).first(j)).stands;
+  }
+  st.counters["parts"] = n;
+  st.counters["states_not_standing"] = not_standing;
+}
+BENCHMARK(BM_EquilibriumSequenceWarm)->Arg(376)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// psi_statics of U + W, |W| = 3, cache off (every query factorises).
+void BM_PsiStatics(benchmark::State& st) {
+  const StabilityModel& model = domeModel();
+  const int n = static_cast<int>(st.range(0));
+  const std::vector<int> parts = testing::firstParts(n);
+  PsiWorkspace ws(model);
+  ws.setCacheEnabled(false);
+  const auto u = std::span(parts).first(n - 3);
+  const auto w = std::span(parts).last(3);
+  for (auto _ : st) benchmark::DoNotOptimize(psiStatics(model, ws, u, w));
+  st.counters["parts"] = n;
+}
+BENCHMARK(BM_PsiStatics)->Arg(50)->Arg(200)->Arg(376)->Unit(benchmark::kMicrosecond);
+
+void BM_PsiNeighbors(benchmark::State& st) {
+  const StabilityModel& model = domeModel();
+  const int n = static_cast<int>(st.range(0));
+  const std::vector<int> parts = testing::firstParts(n);
+  PsiWorkspace ws(model);
+  const auto u = std::span(parts).first(n - 3);
+  const auto w = std::span(parts).last(3);
+  for (auto _ : st) benchmark::DoNotOptimize(psiNeighbors(model, ws, u, w));
+  st.counters["parts"] = n;
+}
+BENCHMARK(BM_PsiNeighbors)->Arg(376)->Unit(benchmark::kMicrosecond);
+
+}  // namespace
+}  // namespace baustelle

@@ -182,9 +182,10 @@ struct AugmentedLagrangianSolver::Workspace {
     return 2.0 * gradient.dot(s) + Js.cwiseAbs2().dot(weights) + damping * s.squaredNorm();
   }
 
-  /// candidate = P(x + v) - x, the step to the projection of x + v onto the box.
-  void projectedStep(const Eigen::VectorXd& v, Eigen::VectorXd& out) const {
-    out = (x + v).cwiseMax(lower).cwiseMin(upper) - x;
+  /// out = P(x + scale v) - x, the step to the projection of x + scale v onto the box (out may
+  /// alias v).
+  void projectedStep(double scale, const Eigen::VectorXd& v, Eigen::VectorXd& out) const {
+    out = (x + scale * v).cwiseMax(lower).cwiseMin(upper) - x;
   }
 
   /// out = b + (J^T W J + delta I) s, the gradient of m/2 at s. Uses Js and rowScratch.
@@ -232,7 +233,7 @@ struct AugmentedLagrangianSolver::Workspace {
       const double curvature = model(candidate, damping) + 2.0 * slope;  // d^T (A + delta I) d
       double t = curvature > 0.0 ? slope / curvature : 1.0;
       for (int k = 0; k < 30; ++k, t *= 0.5) {
-        projectedStep(t * candidate, cauchy);
+        projectedStep(t, candidate, cauchy);
         mCurrent = model(cauchy, damping);
         if (mCurrent <= 0.01 * 2.0 * gradient.dot(cauchy)) break;
       }
@@ -256,7 +257,7 @@ struct AugmentedLagrangianSolver::Workspace {
       double alpha = 1.0;
       for (int k = 0; k < 10 && !accepted; ++k, alpha *= 0.5) {
         direction = cauchy + alpha * (dx - cauchy);
-        projectedStep(direction, candidate);
+        projectedStep(1.0, direction, candidate);
         const double mCandidate = model(candidate, damping);
         if (mCandidate <= mCurrent) {
           accepted = true;

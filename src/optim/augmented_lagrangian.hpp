@@ -25,23 +25,27 @@
 // (the Gauss-Newton Hessian of residuals and penalty terms plus Levenberg-Marquardt damping
 // delta) with a sparse LDL^T whose pattern (every declared Jacobian entry, inequality rows
 // included even when inactive, so it never changes) and fill-reducing ordering are analysed
-// once per problem structure. The trial x+ = clip(x + dx, lower, upper) is accepted when the
-// actual decrease of Phi is at least 1e-4 of the decrease the Gauss-Newton model predicts for the
-// projected step; delta follows Nielsen's schedule (shrink by max(1/3, 1 - (2 rho - 1)^3) on
-// success, grow by 2, 4, 8, ... on failure). Box bounds are handled by projection (Bertsekas'
-// projected Newton): a variable at a bound whose gradient points outwards is held fixed in the
-// linear system (its row and column replaced by the identity, pattern unchanged), every iterate
-// is clipped into the box, so bounds hold exactly at every iterate.
+// once per problem structure. The trial x+ = x + dx is accepted when the actual decrease of Phi
+// is at least 1e-4 of the decrease the Gauss-Newton model predicts; delta follows Nielsen's
+// schedule (shrink by max(1/3, 1 - (2 rho - 1)^3) on success, grow by 2, 4, 8, ... on failure).
+// Box bounds are kept exactly at every iterate: when the unconstrained step leaves the box, the
+// step minimises the damped model over the box in the manner of Moré and Toraldo (SIAM J.
+// Optim. 1(1), 1991; as in TRON): a Cauchy step along the projected steepest-descent path, then
+// up to 4 rounds of "hold the variables on a bound whose model gradient points outwards (their
+// rows and columns replaced by the identity: pattern unchanged), minimise over the rest,
+// projected search". Clipping the plain Newton step instead zig-zags along active bounds.
 //
 // After each inner loop (converged, or any-time: after maxInnerIterations steps) the multipliers
 // take the first-order update kappa += 2 mu h, lambda = max(0, lambda + 2 mu g) (these are the
 // KKT multipliers of the inner solution), and mu grows by penaltyGrowth when the violation fell
-// by less than violationDecrease. The solve stops
+// by less than violationDecrease. The initial mu balances cost and penalty (Birgin and
+// Martinez's rule, see initialPenalty) unless given. The solve stops
 //   - converged: violation <= constraintTolerance and the last outer iteration moved x by less
 //     than outerStepTolerance (inf-norm), i.e. the multiplier update no longer changes x;
 //     without constraints, when the inner loop converges;
 //   - infeasible: the violation failed to drop by 10% in infeasibleStallIterations consecutive
-//     outer iterations (mu grows meanwhile), or mu reached maxPenalty and outer iterations ran out;
+//     outer iterations at points where no direction reduces it (a stationary point of |c+|^2),
+//     or mu reached maxPenalty and the outer iterations ran out;
 //   - time-limit / iteration-limit: budget spent (the result still reports feasibility).
 // The inner loop converges when a step's inf-norm falls below stepTolerance or no damping up to
 // maxDamping yields a decrease.

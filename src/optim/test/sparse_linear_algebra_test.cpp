@@ -1,0 +1,149 @@
+// The fixed-pattern sparse kernels against dense Eigen references.
+#include "optim/sparse_linear_algebra.hpp"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <array>
+#include <random>
+
+namespace baustelle {
+namespace {
+
+Eigen::MatrixXd denseOf(const StackedJacobian& J) {
+  Eigen::MatrixXd D = Eigen::MatrixXd::Zero(J.rows(), J.cols());
+  for (int r = 0; r < J.rows(); ++r)
+    for (int p = J.rowStart()[r]; p < J.rowStart()[r + 1]; ++p)
+      D(r, J.colIndex()[p]) += J.values()[p];
+  return D;
+}
+
+Eigen::MatrixXd denseOf(const SparseGram& G, const std::vector<double>& values) {
+  Eigen::MatrixXd D = Eigen::MatrixXd::Zero(G.size(), G.size());
+  for (int k = 0; k < G.nonZeros(); ++k) {
+    const int a = G.entryVariableA(k), b = G.entryVariableB(k);
+    D(a, b) += values[k];
+    if (a != b) D(b, a) += values[k];
+  }
+  return D;
+}
+
+/// A random sparse pattern (about `perRow` entries a row, some duplicated) with random values.
+struct RandomBlocks {
+  JacobianPattern p1, p2;
+  Eigen::VectorXd v1, v2;
+};
+RandomBlocks randomBlocks(int rows1, int rows2, int n, int perRow, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::uniform_int_distribution<int> col(0, n - 1);
+  std::normal_distribution<double> normal;
+  RandomBlocks b;
+  for (int r = 0; r < rows1; ++r)
+    for (int k = 0; k < perRow; ++k) b.p1.add(r, col(rng));
+  for (int r = 0; r < rows2; ++r)
+    for (int k = 0; k < perRow; ++k) b.p2.add(r, col(rng));
+  if (rows2 > 0) b.p2.add(0, b.p2.cols[0]);  // an explicit duplicate: values are summed
+  b.v1 = Eigen::VectorXd::NullaryExpr(b.p1.size(), [&] { return normal(rng); });
+  b.v2 = Eigen::VectorXd::NullaryExpr(b.p2.size(), [&] { return normal(rng); });
+  return b;
+}
+
+TEST(StackedJacobian, MatchesDenseStackWithDuplicatesSummed) {
+  const int n = 12;
+  RandomBlocks b = randomBlocks(7, 5, n, 3, 1);
+  const std::array<StackedJacobian::Block, 2> blocks = {StackedJacobian::Block{&b.p1, 7},
+                                                        StackedJacobian::Block{&b.p2, 5}};
+  StackedJacobian J(blocks, n);
+  const std::array<const Eigen::VectorXd*, 2> values = {&b.v1, &b.v2};
+  J.load(values);
+  Eigen::MatrixXd expected = Eigen::MatrixXd::Zero(12, n);
+  for (int k = 0; k < b.p1.size(); ++k) expected(b.p1.rows[k], b.p1.cols[k]) += b.v1[k];
+  for (int k = 0; k < b.p2.size(); ++k) expected(7 + b.p2.rows[k], b.p2.cols[k]) += b.v2[k];
+  EXPECT_LT((denseOf(J) - expected).cwiseAbs().maxCoeff(), 1e-15);
+
+  const Eigen::VectorXd v = Eigen::VectorXd::LinSpaced(n, -1.0, 2.0);
+  const Eigen::VectorXd u = Eigen::VectorXd::LinSpaced(12, 0.5, -3.0);
+  Eigen::VectorXd Jv(12), Jtu(n);
+  J.multiply(v, Jv);
+  J.multiplyTransposed(u, Jtu);
+  EXPECT_LT((Jv - expected * v).cwiseAbs().maxCoeff(), 1e-13);
+  EXPECT_LT((Jtu - expected.transpose() * u).cwiseAbs().maxCoeff(), 1e-13);
+}
+
+TEST(SparseGram, AssemblesJtWJInNaturalAndFillReducingOrder) {
+  const int n = 30;
+  RandomBlocks b = randomBlocks(40, 10, n, 4, 2);
+  const std::array<StackedJacobian::Block, 2> blocks = {StackedJacobian::Block{&b.p1, 40},
+                                                        StackedJacobian::Block{&b.p2, 10}};
+  StackedJacobian J(blocks, n);
+  const std::array<const Eigen::VectorXd*, 2> values = {&b.v1, &b.v2};
+  J.load(values);
+  Eigen::VectorXd w = Eigen::VectorXd::LinSpaced(50, 0.5, 3.0);
+  w.segment(40, 4).setZero();  // inactive inequality rows
+  const Eigen::MatrixXd Jd = denseOf(J);
+  const Eigen::MatrixXd expected = Jd.transpose() * w.asDiagonal() * Jd;
+  for (const bool permuted : {false, true}) {
+    const std::vector<int> order = permuted ? fillReducingOrdering(J) : std::vector<int>{};
+    const SparseGram G(J, order);
+    std::vector<double> g(G.nonZeros());
+    G.assemble(J, w, g);
+    EXPECT_LT((denseOf(G, g) - expected).cwiseAbs().maxCoeff(), 1e-12) << permuted;
+    for (int i = 0; i < n; ++i) {
+      EXPECT_EQ(G.entryVariableA(G.diagonalIndex(i)), i);
+      EXPECT_EQ(G.entryVariableB(G.diagonalIndex(i)), i);
+    }
+  }
+}
+
+TEST(SparseLdlt, SolvesSpdSystemsAndRejectsIndefiniteOnes) {
+  const int n = 40;
+  RandomBlocks b = randomBlocks(60, 0, n, 3, 3);
+  const std::array<StackedJacobian::Block, 1> blocks = {StackedJacobian::Block{&b.p1, 60}};
+  StackedJacobian J(blocks, n);
+  const std::array<const Eigen::VectorXd*, 1> values = {&b.v1};
+  J.load(values);
+  const std::vector<int> order = fillReducingOrdering(J);
+  const SparseGram G(J, order);
+  std::vector<double> g(G.nonZeros());
+  G.assemble(J, Eigen::VectorXd::Ones(60), g);
+  for (int i = 0; i < n; ++i) g[G.diagonalIndex(i)] += 0.1;
+  SparseLdlt ldlt;
+  ldlt.analyze(n, G.colStart(), G.rowIndex());
+  ASSERT_TRUE(ldlt.factorize(g));
+  const Eigen::VectorXd rhs = Eigen::VectorXd::LinSpaced(n, -2.0, 5.0);
+  Eigen::VectorXd y(n);  // rhs in permuted order
+  for (int i = 0; i < n; ++i) y[order[i]] = rhs[i];
+  ldlt.solveInPlace(y);
+  Eigen::VectorXd x(n);
+  for (int i = 0; i < n; ++i) x[i] = y[order[i]];
+  const Eigen::MatrixXd H = denseOf(G, g);
+  EXPECT_LT((H * x - rhs).cwiseAbs().maxCoeff(), 1e-10);
+  EXPECT_LT((x - H.ldlt().solve(rhs)).cwiseAbs().maxCoeff(), 1e-10);
+
+  for (int i = 0; i < n; ++i) g[G.diagonalIndex(i)] -= 0.1;
+  g[G.diagonalIndex(0)] = -1.0;  // indefinite
+  EXPECT_FALSE(ldlt.factorize(g));
+}
+
+// Arrow structure (KOMO's grasp variables): every row couples one slice variable with the
+// shared variable 0. In natural order eliminating variable 0 first fills L completely.
+TEST(FillReducingOrdering, KeepsArrowStructureSparse) {
+  const int n = 200;
+  JacobianPattern p;
+  for (int i = 1; i < n; ++i) {
+    p.add(i - 1, 0);
+    p.add(i - 1, i);
+  }
+  const std::array<StackedJacobian::Block, 1> blocks = {StackedJacobian::Block{&p, n - 1}};
+  const StackedJacobian J(blocks, n);
+  SparseLdlt natural, ordered;
+  const SparseGram G0(J, {});
+  natural.analyze(n, G0.colStart(), G0.rowIndex());
+  const SparseGram G1(J, fillReducingOrdering(J));
+  ordered.analyze(n, G1.colStart(), G1.rowIndex());
+  EXPECT_EQ(natural.factorNonZeros(), n * (n - 1) / 2);
+  EXPECT_LE(ordered.factorNonZeros(), n);
+}
+
+}  // namespace
+}  // namespace baustelle

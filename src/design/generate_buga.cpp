@@ -256,7 +256,7 @@ void clip(ClipPolytope& poly, const Vec3& w, double r, int label, double eps) {
   poly = std::move(out);
 }
 
-/// For every seed the k nearest seeds (itself included), nearest first, via a uniform bucket grid:
+/// For every seed the k nearest seeds (itself included), via a uniform bucket grid:
 /// after scanning the rings of buckets up to r around a seed, every unscanned seed is at least
 /// r bucket widths away.
 std::vector<std::vector<int>> nearestSeeds(const std::vector<Vec2>& seeds, int k) {
@@ -301,7 +301,9 @@ std::vector<std::vector<int>> nearestSeeds(const std::vector<Vec2>& seeds, int k
         if (all_seen || kth <= (r * h) * (r * h)) break;
       }
     }
-    std::sort(found.begin(), found.end());
+    // The k nearest in any (deterministic) order: the cell does not depend on the clip order.
+    if (static_cast<int>(found.size()) > k)
+      std::nth_element(found.begin(), found.begin() + k, found.end());
     for (int m = 0; m < k && m < static_cast<int>(found.size()); ++m)
       nearest[i].push_back(found[m].second);
   }

@@ -205,7 +205,8 @@ struct AugmentedLagrangianSolver::Workspace {
   /// The damped Gauss-Newton step within the box, i.e. an approximate minimiser of the model m
   /// over the box, in the manner of Moré and Toraldo ("On the solution of large quadratic
   /// programming problems with bound constraints", SIAM J. Optim. 1(1), 1991) and TRON:
-  /// (1) if the unconstrained step stays in the box, take it (one solve: the usual case);
+  /// (1) guess the active set from the gradient and take the step on that face if it satisfies
+  /// the box-constrained model's KKT conditions (one solve: the usual case);
   /// (2) otherwise a Cauchy step along the projected steepest-descent path, backtracked until m
   /// decreases sufficiently; (3) up to kRounds times: hold the variables that are on a bound
   /// with the model gradient pointing outwards, minimise m over the others (one solve on the
@@ -216,9 +217,24 @@ struct AugmentedLagrangianSolver::Workspace {
   /// fails.
   bool boundedStep(double damping) {
     constexpr int kRounds = 4;
-    std::fill(fixed.begin(), fixed.end(), 0);
+    // (1) Guess the active set: variables on a bound with the gradient pointing outwards. If
+    // the step on that face stays in the box and the model gradient still points outwards at
+    // every held variable, it solves the box-constrained model (KKT): one solve.
+    for (int i = 0; i < n; ++i)
+      fixed[i] = !hasBounds                              ? 0
+                 : x[i] <= lower[i] && gradient[i] > 0.0 ? -1
+                 : x[i] >= upper[i] && gradient[i] < 0.0 ? 1
+                                                         : 0;
     if (!solveOnFace(damping)) return false;
-    if (!hasBounds || insideBox(dx)) return true;
+    if (!hasBounds) return true;
+    if (insideBox(dx)) {
+      modelGradientAt(dx, damping, modelGradient);
+      bool kkt = true;
+      for (int i = 0; i < n && kkt; ++i)
+        kkt =
+            !((fixed[i] < 0 && modelGradient[i] < 0.0) || (fixed[i] > 0 && modelGradient[i] > 0.0));
+      if (kkt) return true;
+    }
 
     // (2) Cauchy step: steepest descent -b without the bound-blocked components.
     for (int i = 0; i < n; ++i)

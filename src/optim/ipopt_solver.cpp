@@ -264,7 +264,13 @@ NlpResult IpoptSolver::solve(NlpProblem& problem, const NlpStart& start) {
   o.SetStringValue("hessian_approximation",
                    options_.hessian == IpoptHessian::kGaussNewton ? "exact" : "limited-memory");
   const bool warm = start.equalityMultipliers.size() > 0 || start.inequalityMultipliers.size() > 0;
-  if (warm) o.SetStringValue("warm_start_init_point", "yes");
+  if (warm) {
+    // Ipopt's warm-start recipe: start close to the given point and barrier parameter.
+    o.SetStringValue("warm_start_init_point", "yes");
+    o.SetNumericValue("warm_start_bound_push", 1e-6);
+    o.SetNumericValue("warm_start_mult_bound_push", 1e-6);
+    o.SetNumericValue("mu_init", 1e-6);
+  }
 
   NlpResult result;
   Ipopt::ApplicationReturnStatus status = app->Initialize();

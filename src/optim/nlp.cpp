@@ -215,13 +215,13 @@ const char* toString(NlpStatus status) {
   return "unknown";
 }
 
-NlpStart warmStartFrom(const NlpResult& result) {
+NlpStart warmStartFrom(const NlpResult& result, bool keepPenalty) {
   NlpStart start;
   start.x = result.x;
   start.equalityMultipliers = result.equalityMultipliers;
   start.inequalityMultipliers = result.inequalityMultipliers;
   start.boundMultipliers = result.boundMultipliers;
-  start.penalty = result.penalty;
+  start.penalty = keepPenalty ? result.penalty : 0.0;
   return start;
 }
 

@@ -74,7 +74,8 @@ TEST(WarmStartFrom, CarriesPointMultipliersAndPenalty) {
   r.inequalityMultipliers = Eigen::VectorXd::Constant(1, 5.0);
   r.boundMultipliers = Eigen::Vector2d(-1, 0);
   r.penalty = 100.0;
-  const NlpStart s = warmStartFrom(r);
+  EXPECT_EQ(warmStartFrom(r).penalty, 0.0);
+  const NlpStart s = warmStartFrom(r, true);
   EXPECT_EQ(s.x, r.x);
   EXPECT_EQ(s.equalityMultipliers, r.equalityMultipliers);
   EXPECT_EQ(s.inequalityMultipliers, r.inequalityMultipliers);

@@ -1,0 +1,227 @@
+// NLP solver benchmarks: the banded path problem at about 1000 variables (330 slices x 3 dof
+// plus a 3-D shared "grasp" offset: 993 variables, 2964 residuals, 6 equalities, 220 sphere
+// inequalities), solved by the augmented Lagrangian and by Ipopt (Gauss-Newton Hessian), cold
+// and warm; and the factorisation of its normal equations by our LDL^T, Eigen's
+// SimplicialLDLT and (when linked) CHOLMOD.
+//
+// Run: bin/optim_bench   (PathSpeedup reports ipopt_s / ours_s as "ratio")
+#include <benchmark/benchmark.h>
+
+#include <Eigen/SparseCholesky>
+#include <array>
+#include <chrono>
+
+#include "optim/augmented_lagrangian.hpp"
+#include "optim/ipopt_solver.hpp"
+#include "optim/sparse_linear_algebra.hpp"
+#include "optim/test/path_problem.hpp"
+
+#if defined(BAUSTELLE_HAVE_CHOLMOD)
+#include <Eigen/CholmodSupport>
+#endif
+
+namespace baustelle {
+namespace {
+
+test::PathProblemOptions benchPath() {
+  test::PathProblemOptions o;
+  o.numPoints = 330;
+  o.numObstacles = 2;
+  o.constraintStride = 3;
+  o.withGrasp = true;
+  return o;
+}
+
+NlpStart coldStart(const test::PathProblem& p) {
+  NlpStart s;
+  s.x = p.initialGuess();
+  return s;
+}
+
+IpoptOptions ipoptOptions() {
+  IpoptOptions o;
+  o.hessian = IpoptHessian::kGaussNewton;  // L-BFGS needs thousands of iterations here
+  o.tolerance = 1e-6;
+  o.constraintTolerance = 1e-6;
+  return o;
+}
+
+void report(benchmark::State& state, const NlpResult& r) {
+  state.counters["cost"] = r.cost;
+  state.counters["violation"] = r.maxViolation;
+  state.counters["feasible"] = r.feasible;
+  state.counters["outer"] = r.outerIterations;
+  state.counters["inner"] = r.innerIterations;
+  state.counters["evals"] = r.evaluations;
+}
+
+void BM_PathAugmentedLagrangian(benchmark::State& state) {
+  test::PathProblem p(benchPath());
+  const NlpStart start = coldStart(p);
+  AugmentedLagrangianSolver solver;
+  NlpResult r = solver.solve(p, start);  // analyse the pattern outside the timing
+  for (auto _ : state) {
+    r = solver.solve(p, start);
+  }
+  report(state, r);
+  state.counters["fill"] = solver.factorNonZeros();
+}
+BENCHMARK(BM_PathAugmentedLagrangian)->Unit(benchmark::kMillisecond);
+
+void BM_PathIpopt(benchmark::State& state) {
+  test::PathProblem p(benchPath());
+  const NlpStart start = coldStart(p);
+  IpoptSolver solver(ipoptOptions());
+  NlpResult r;
+  for (auto _ : state) {
+    r = solver.solve(p, start);
+  }
+  report(state, r);
+}
+BENCHMARK(BM_PathIpopt)->Unit(benchmark::kMillisecond);
+
+// KOMO re-solves nearby problems: start from the solution with its multipliers, the path bent
+// sideways by up to 5 cm (smoothly, endpoints fixed).
+NlpStart perturbedWarmStart(const NlpResult& solution, int numPoints) {
+  NlpStart s = warmStartFrom(solution);
+  for (int i = 0; i < numPoints; ++i) s.x[3 * i + 1] += 0.05 * std::sin(M_PI * i / (numPoints - 1));
+  return s;
+}
+
+void BM_PathAugmentedLagrangianWarm(benchmark::State& state) {
+  test::PathProblem p(benchPath());
+  AugmentedLagrangianSolver solver;
+  const NlpStart start = perturbedWarmStart(solver.solve(p, coldStart(p)), benchPath().numPoints);
+  NlpResult r;
+  for (auto _ : state) {
+    r = solver.solve(p, start);
+  }
+  report(state, r);
+}
+BENCHMARK(BM_PathAugmentedLagrangianWarm)->Unit(benchmark::kMillisecond);
+
+void BM_PathIpoptWarm(benchmark::State& state) {
+  test::PathProblem p(benchPath());
+  IpoptSolver solver(ipoptOptions());
+  const NlpStart start = perturbedWarmStart(solver.solve(p, coldStart(p)), benchPath().numPoints);
+  NlpResult r;
+  for (auto _ : state) {
+    r = solver.solve(p, start);
+  }
+  report(state, r);
+}
+BENCHMARK(BM_PathIpoptWarm)->Unit(benchmark::kMillisecond);
+
+// Both solvers per iteration; "ratio" = Ipopt time / our time, "cost_gap" relative.
+void BM_PathSpeedup(benchmark::State& state) {
+  test::PathProblem p(benchPath());
+  const NlpStart start = coldStart(p);
+  AugmentedLagrangianSolver ours;
+  IpoptSolver ipopt(ipoptOptions());
+  double oursTime = 0.0, ipoptTime = 0.0, gap = 0.0;
+  for (auto _ : state) {
+    const NlpResult a = ours.solve(p, start);
+    const NlpResult b = ipopt.solve(p, start);
+    oursTime += a.wallTime;
+    ipoptTime += b.wallTime;
+    gap = std::abs(a.cost - b.cost) / b.cost;
+  }
+  state.counters["ours_s"] = oursTime / state.iterations();
+  state.counters["ipopt_s"] = ipoptTime / state.iterations();
+  state.counters["ratio"] = ipoptTime / oursTime;
+  state.counters["cost_gap"] = gap;
+}
+BENCHMARK(BM_PathSpeedup)->Unit(benchmark::kMillisecond)->Iterations(3);
+
+/// H = J^T J + I of the bench problem at its initial point (all inequality rows active), in the
+/// fill-reducing order the solver uses.
+struct NormalMatrix {
+  SparseGram gram;
+  std::vector<double> values;
+  Eigen::SparseMatrix<double, Eigen::ColMajor, int> upper;
+};
+NormalMatrix benchNormalMatrix() {
+  test::PathProblem p(benchPath());
+  const NlpStructure& s = p.structure();
+  NlpEvaluation e;
+  e.resize(s);
+  p.evaluate(p.initialGuess(), e);
+  const std::array<StackedJacobian::Block, 3> blocks = {
+      StackedJacobian::Block{&s.residualJacobian, s.numResiduals},
+      StackedJacobian::Block{&s.equalityJacobian, s.numEqualities},
+      StackedJacobian::Block{&s.inequalityJacobian, s.numInequalities}};
+  StackedJacobian J(blocks, s.numVariables);
+  const std::array<const Eigen::VectorXd*, 3> values = {&e.residualJacobian, &e.equalityJacobian,
+                                                        &e.inequalityJacobian};
+  J.load(values);
+  NormalMatrix h{SparseGram(J, fillReducingOrdering(J)), {}, {}};
+  h.values.resize(h.gram.nonZeros());
+  h.gram.assemble(J, Eigen::VectorXd::Ones(J.rows()), h.values);
+  for (int i = 0; i < h.gram.size(); ++i) h.values[h.gram.diagonalIndex(i)] += 1.0;
+  h.upper = Eigen::Map<const Eigen::SparseMatrix<double, Eigen::ColMajor, int>>(
+      h.gram.size(), h.gram.size(), h.gram.nonZeros(), h.gram.colStart().data(),
+      h.gram.rowIndex().data(), h.values.data());
+  return h;
+}
+
+void BM_FactorizeOurLdlt(benchmark::State& state) {
+  const NormalMatrix h = benchNormalMatrix();
+  SparseLdlt ldlt;
+  ldlt.analyze(h.gram.size(), h.gram.colStart(), h.gram.rowIndex());
+  const Eigen::VectorXd b = Eigen::VectorXd::Ones(h.gram.size());
+  Eigen::VectorXd x(h.gram.size());
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(ldlt.factorize(h.values));
+    x = b;
+    ldlt.solveInPlace(x);
+    benchmark::DoNotOptimize(x.data());
+  }
+  state.counters["fill"] = ldlt.factorNonZeros();
+}
+BENCHMARK(BM_FactorizeOurLdlt)->Unit(benchmark::kMicrosecond);
+
+void BM_FactorizeEigenSimplicialLdlt(benchmark::State& state) {
+  const NormalMatrix h = benchNormalMatrix();
+  // Already in fill-reducing order, as the solver would hand it over.
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper, Eigen::NaturalOrdering<int>>
+      ldlt;
+  ldlt.analyzePattern(h.upper);
+  Eigen::VectorXd b = Eigen::VectorXd::Ones(h.gram.size()), x(h.gram.size());
+  for (auto _ : state) {
+    ldlt.factorize(h.upper);
+    x = ldlt.solve(b);
+    benchmark::DoNotOptimize(x.data());
+  }
+}
+BENCHMARK(BM_FactorizeEigenSimplicialLdlt)->Unit(benchmark::kMicrosecond);
+
+#if defined(BAUSTELLE_HAVE_CHOLMOD)
+void BM_FactorizeCholmodSupernodal(benchmark::State& state) {
+  const NormalMatrix h = benchNormalMatrix();
+  Eigen::CholmodSupernodalLLT<Eigen::SparseMatrix<double>, Eigen::Upper> llt;
+  llt.analyzePattern(h.upper);
+  Eigen::VectorXd b = Eigen::VectorXd::Ones(h.gram.size()), x(h.gram.size());
+  for (auto _ : state) {
+    llt.factorize(h.upper);
+    x = llt.solve(b);
+    benchmark::DoNotOptimize(x.data());
+  }
+}
+BENCHMARK(BM_FactorizeCholmodSupernodal)->Unit(benchmark::kMicrosecond);
+
+void BM_FactorizeCholmodSimplicial(benchmark::State& state) {
+  const NormalMatrix h = benchNormalMatrix();
+  Eigen::CholmodSimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper> ldlt;
+  ldlt.analyzePattern(h.upper);
+  Eigen::VectorXd b = Eigen::VectorXd::Ones(h.gram.size()), x(h.gram.size());
+  for (auto _ : state) {
+    ldlt.factorize(h.upper);
+    x = ldlt.solve(b);
+    benchmark::DoNotOptimize(x.data());
+  }
+}
+BENCHMARK(BM_FactorizeCholmodSimplicial)->Unit(benchmark::kMicrosecond);
+#endif
+
+}  // namespace
+}  // namespace baustelle

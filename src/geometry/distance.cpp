@@ -97,6 +97,7 @@ constexpr double kGjkRelativeGap = 1e-12;
 constexpr double kGjkAbsoluteGap = 1e-12;
 constexpr double kEpaTolerance = 1e-11;
 constexpr double kEpaPlaneTolerance = 1e-14;
+constexpr double kEpaOutsideTolerance = 1e-13;
 // A new simplex point must stand this far (relative) off the current affine hull.
 constexpr double kEncloseTolerance = 1e-10;
 
@@ -294,6 +295,7 @@ GjkStatus gjk(const PairSupport& support, Simplex& s, Vec3& v, double& scale) {
   s.lambda[0] = 1;
   v = s.w[0];
   scale = std::max(s.w[0].norm(), std::numeric_limits<double>::min());
+  bool lower_bound_positive = false;
   for (int iter = 0; iter < kMaxGjkIterations; ++iter) {
     const double vv = v.squaredNorm();
     const double touch = kTouchTolerance * scale;
@@ -312,13 +314,16 @@ GjkStatus gjk(const PairSupport& support, Simplex& s, Vec3& v, double& scale) {
     ++s.n;
     Vec3 v_new;
     if (!reduceSimplex(s, v_new)) return GjkStatus::kTouchingOrOverlapping;
-    if (!(v_new.squaredNorm() < vv)) {  // no progress: rounding has the last word
+    if (!(v_new.squaredNorm() < vv)) {
+      // No progress: rounding has the last word. Separated only if w's plane certifies it
+      // (positive lower bound); otherwise the pair is within rounding of contact, so EPA decides.
       s = previous;
-      return GjkStatus::kSeparated;
+      return v.dot(w) > 0 ? GjkStatus::kSeparated : GjkStatus::kTouchingOrOverlapping;
     }
+    lower_bound_positive = v.dot(w) > 0;
     v = v_new;
   }
-  return GjkStatus::kSeparated;
+  return lower_bound_positive ? GjkStatus::kSeparated : GjkStatus::kTouchingOrOverlapping;
 }
 
 /// Grows s (whose hull contains the origin up to tolerance) into a non-degenerate tetrahedron.
@@ -368,6 +373,7 @@ struct EpaFace {
   // Distance of the origin from the triangle itself: ranks coplanar faces so that the one the
   // origin projects into wins (its witness barycentrics are then exact).
   double rank;
+  bool outside;  // the origin projects outside the triangle (beyond tolerance)
   int pass;
   bool alive;
 };
@@ -441,13 +447,17 @@ int Epa::newFace(int i, int j, int k) {
   const bool inside = face.n.dot(e1.cross(p - w_[i])) >= 0 &&
                       face.n.dot((w_[k] - w_[j]).cross(p - w_[j])) >= 0 &&
                       face.n.dot((w_[i] - w_[k]).cross(p - w_[k])) >= 0;
-  if (inside) {
-    face.rank = face.d;
-  } else {
+  face.outside = false;
+  face.rank = face.d;
+  if (!inside) {
+    // Query with the in-plane projection: well conditioned even for long thin faces.
     double lam[3];
-    closestOnTriangle(w_[i], w_[j], w_[k], Vec3::Zero(), lam);
-    const double dist = (lam[0] * w_[i] + lam[1] * w_[j] + lam[2] * w_[k]).norm();
-    face.rank = std::max(face.d, dist);
+    closestOnTriangle(w_[i], w_[j], w_[k], p, lam);
+    const double lateral = (lam[0] * w_[i] + lam[1] * w_[j] + lam[2] * w_[k] - p).norm();
+    if (lateral > kEpaTolerance * scale_) {
+      face.outside = true;
+      face.rank = std::hypot(face.d, lateral);
+    }
   }
   face.pass = 0;
   face.alive = true;
@@ -502,12 +512,18 @@ bool Epa::run(const Simplex& s, double& depth, Vec3& n_out, Vec3& pa_out, Vec3& 
     }
   }
 
+  // The face nearest the origin, and whether the origin is clearly outside some face's plane
+  // (then it is outside the polytope, which is convex).
+  double min_plane = 0;
   auto closest = [&]() {
     int best = -1;
-    double best_d = std::numeric_limits<double>::infinity();
+    double best_rank = std::numeric_limits<double>::infinity();
+    min_plane = std::numeric_limits<double>::infinity();
     for (int f = 0; f < num_faces_; ++f) {
-      if (faces_[f].alive && faces_[f].rank < best_d) {
-        best_d = faces_[f].rank;
+      if (!faces_[f].alive) continue;
+      min_plane = std::min(min_plane, faces_[f].d);
+      if (faces_[f].rank < best_rank) {
+        best_rank = faces_[f].rank;
         best = f;
       }
     }
@@ -515,9 +531,11 @@ bool Epa::run(const Simplex& s, double& depth, Vec3& n_out, Vec3& pa_out, Vec3& 
   };
   int best = closest();
   EpaFace result = faces_[best];
+  bool origin_outside = false;
   std::array<Vec3, 3> rw, ra, rb;
   auto keep = [&](int f) {
     result = faces_[f];
+    origin_outside = min_plane < -kEpaOutsideTolerance * scale_;
     for (int k = 0; k < 3; ++k) {
       rw[k] = w_[result.v[k]];
       ra[k] = a_[result.v[k]];
@@ -571,10 +589,20 @@ bool Epa::run(const Simplex& s, double& depth, Vec3& n_out, Vec3& pa_out, Vec3& 
     keep(best);
   }
 
-  depth = result.d;
-  n_out = result.n;
   double lam[3];
   closestOnTriangle(rw[0], rw[1], rw[2], result.n * result.d, lam);
+  if (result.outside && origin_outside) {
+    // The origin lies outside the polytope and projects outside the nearest triangle: a
+    // near-contact pair GJK could not certify. The distance is the triangle's. (When the origin
+    // is inside, an outside-projecting nearest face is only a rounding tie with its neighbour.)
+    const Vec3 q = lam[0] * rw[0] + lam[1] * rw[1] + lam[2] * rw[2];
+    const double len = q.norm();
+    depth = -len;
+    n_out = len > 0 ? Vec3(-q / len) : result.n;
+  } else {
+    depth = result.d;
+    n_out = result.n;
+  }
   pa_out = lam[0] * ra[0] + lam[1] * ra[1] + lam[2] * ra[2];
   pb_out = lam[0] * rb[0] + lam[1] * rb[1] + lam[2] * rb[2];
   return true;

@@ -455,6 +455,38 @@ TEST(SignedDistance, GradientIsNormalAndWitnessesOnSurfaces) {
 
 // --- Cross-checks on random polytope pairs -----------------------------------------------
 
+// Pairs moved to within 1e-12..1e-6 of contact along their own normal, on both sides: the sign
+// must survive GJK's noisy direction near contact (these caught three bugs).
+TEST(SignedDistance, NearContactPairsKeepTheirSign) {
+  std::mt19937_64 rng(37);
+  std::normal_distribution<double> g(0, 1);
+  std::uniform_real_distribution<double> u01(0, 1);
+  const double offsets[] = {0, 1e-12, -1e-12, 1e-9, -1e-9, 1e-6, -1e-6, 1e-3};
+  int checked = 0;
+  for (int i = 0; i < 250; ++i) {
+    ConvexPolytope pa = randomPolytope(rng, 4 + (i * 7) % 20, 1.0);
+    const ConvexPolytope pb = randomPolytope(rng, 4 + (i * 13) % 20, i % 11 == 0 ? 0.02 : 1.0);
+    if (i % 3 == 0) {
+      for (Vec3& v : pa.vertices) v.z() *= 0.2;  // flat, cassette-like
+    }
+    const Shape a = convexOf(pa), b = convexOf(pb);
+    const Pose X_a = randomPose(rng, 10);
+    Pose X_b = randomPose(rng, 0);
+    X_b.translation() = X_a.translation() + u01(rng) * Vec3(g(rng), g(rng), g(rng)).normalized();
+    const SignedDistance start = signedDistance(a, X_a, b, X_b);
+    for (double eps : offsets) {
+      Pose X = X_b;
+      X.translation() += (eps - start.distance) * start.normal_W;
+      const SignedDistance sd = signedDistance(a, X_a, b, X);
+      const double ref = bruteForceDistance(pa, Pose::Identity(), pb, X_a.inverse() * X);
+      EXPECT_NEAR(sd.distance, ref, 1e-9) << i << " eps=" << eps;
+      EXPECT_LT((sd.p_Wb - sd.p_Wa - sd.distance * sd.normal_W).norm(), 1e-9);
+      ++checked;
+    }
+  }
+  EXPECT_EQ(checked, 250 * 8);
+}
+
 struct BulletAnswer {
   double distance;
   Vec3 normal_W;  // from a towards b

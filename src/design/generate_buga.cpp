@@ -553,7 +553,7 @@ Design generateBuga(const ParamValues& p, uint64_t seed) {
     std::vector<Vec2> moved(n);
     for (int i = 0; i < n; ++i) {
       const Cell cell = builder.planCell(i);
-      Vec2 c = cell.points.size() >= 3 ? polygonCentroid(cell.points) : builder.seeds()[i];
+      Vec2 c = polygonArea(cell.points) > 1e-12 ? polygonCentroid(cell.points) : builder.seeds()[i];
       // Keep the seed strictly inside the footprint so f(seed) > 0 and its cell stays non-empty.
       const double q = shell.q(c);
       if (q > 0.999) c *= std::sqrt(0.999 / q);

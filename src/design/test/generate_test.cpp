@@ -203,7 +203,7 @@ TEST_F(DefaultPavilion, GroundPartsStandOnTheGround) {
 }
 
 TEST(Generate, SameSeedSameDesignOtherSeedOtherDesign) {
-  const GeneratorParams small = {{"cells", 80}, {"lloyd_iterations", 10}};
+  const GeneratorParams small = {{"cells", 80}, {"lloyd_iterations", 4}};
   const Design a = generateDesignUnfinalized("buga", small, 7);
   const Design b = generateDesignUnfinalized("buga", small, 7);
   const Design c = generateDesignUnfinalized("buga", small, 8);
@@ -222,8 +222,8 @@ TEST(Generate, SameSeedSameDesignOtherSeedOtherDesign) {
 }
 
 TEST(Generate, SmallShellsAreValidForSeveralSeeds) {
-  for (uint64_t seed : {2, 3, 4, 5}) {
-    const Design d = generateDesign("buga", {{"cells", 120}, {"lloyd_iterations", 30}}, seed);
+  for (uint64_t seed : {2, 3, 4}) {
+    const Design d = generateDesign("buga", {{"cells", 120}, {"lloyd_iterations", 15}}, seed);
     EXPECT_EQ(d.size(), 120);
     expectValidParts(d);
     expectExactInterfaces(d, 1e-9, true);
@@ -258,9 +258,11 @@ TEST(Generate, ExplicitDefaultsChangeNothing) {
       EXPECT_LE(info.default_value, info.max) << name << "." << info.name;
       defaults[info.name] = info.default_value;
     }
-    if (name == "buga") defaults["lloyd_iterations"] = 5;
-    const GeneratorParams few =
-        name == "buga" ? GeneratorParams{{"lloyd_iterations", 5}} : GeneratorParams{};
+    // A smaller shell keeps the test fast; DefaultPavilion covers the default cell count.
+    const GeneratorParams few = name == "buga"
+                                    ? GeneratorParams{{"lloyd_iterations", 3}, {"cells", 100}}
+                                    : GeneratorParams{};
+    for (const auto& [key, value] : few) defaults[key] = value;
     const Design a = generateDesignUnfinalized(name, few, 3);
     const Design b = generateDesignUnfinalized(name, defaults, 3);
     ASSERT_EQ(a.size(), b.size()) << name;

@@ -284,10 +284,11 @@ bool reduceSimplex(Simplex& s, Vec3& v) {
   }
 }
 
-enum class GjkStatus { kSeparated, kTouchingOrOverlapping };
+enum class GjkStatus { kSeparated, kTouchingOrOverlapping, kBeyondCutoff };
 
-/// GJK on B - A. On kSeparated, s supports v, the point of B - A closest to the origin.
-GjkStatus gjk(const PairSupport& support, Simplex& s, Vec3& v, double& scale) {
+/// GJK on B - A. On kSeparated, s supports v, the point of B - A closest to the origin. Stops with
+/// kBeyondCutoff as soon as the distance is proven larger than cutoff.
+GjkStatus gjk(const PairSupport& support, Simplex& s, Vec3& v, double& scale, double cutoff) {
   Vec3 d = -support.p_AB;
   if (!(d.squaredNorm() > 0)) d = Vec3::UnitX();
   s.n = 1;
@@ -303,8 +304,11 @@ GjkStatus gjk(const PairSupport& support, Simplex& s, Vec3& v, double& scale) {
     Vec3 w, pa, pb;
     support(-v, w, pa, pb);
     scale = std::max(scale, w.norm());
-    const double gap = vv - v.dot(w);  // |v| times the distance's upper minus lower bound
-    if (gap <= kGjkRelativeGap * vv || gap <= kGjkAbsoluteGap * scale * std::sqrt(vv)) {
+    const double vw = v.dot(w);
+    const double norm_v = std::sqrt(vv);
+    if (vw > cutoff * norm_v) return GjkStatus::kBeyondCutoff;  // vw / |v| bounds from below
+    const double gap = vv - vw;  // |v| times the distance's upper minus lower bound
+    if (gap <= kGjkRelativeGap * vv || gap <= kGjkAbsoluteGap * scale * norm_v) {
       return GjkStatus::kSeparated;
     }
     const Simplex previous = s;
@@ -681,8 +685,8 @@ void segmentPair(const PairSupport& sp, double& dist, Vec3& n, Vec3& pa, Vec3& p
 
 }  // namespace
 
-SignedDistance signedDistance(const ConvexCore& a, const Pose& X_Wa, const ConvexCore& b,
-                              const Pose& X_Wb) {
+bool signedDistanceBelow(const ConvexCore& a, const Pose& X_Wa, const ConvexCore& b,
+                         const Pose& X_Wb, double bound, SignedDistance& out) {
   const Mat3& R_Wa = X_Wa.linear();
   const PairSupport support{a, b, R_Wa.transpose() * X_Wb.linear(),
                             R_Wa.transpose() * (X_Wb.translation() - X_Wa.translation())};
@@ -694,7 +698,8 @@ SignedDistance signedDistance(const ConvexCore& a, const Pose& X_Wa, const Conve
     Simplex s;
     Vec3 v;
     double scale = 0;
-    const GjkStatus status = gjk(support, s, v, scale);
+    const GjkStatus status = gjk(support, s, v, scale, bound + a.radius + b.radius);
+    if (status == GjkStatus::kBeyondCutoff) return false;
     bool done = false;
     if (status == GjkStatus::kSeparated) {
       core_distance = v.norm();
@@ -725,11 +730,17 @@ SignedDistance signedDistance(const ConvexCore& a, const Pose& X_Wa, const Conve
       }
     }
   }
-  SignedDistance out;
   out.distance = core_distance - a.radius - b.radius;
   out.normal_W = R_Wa * n;
   out.p_Wa = X_Wa * (pa + a.radius * n);
   out.p_Wb = X_Wa * (pb - b.radius * n);
+  return out.distance < bound;
+}
+
+SignedDistance signedDistance(const ConvexCore& a, const Pose& X_Wa, const ConvexCore& b,
+                              const Pose& X_Wb) {
+  SignedDistance out;
+  signedDistanceBelow(a, X_Wa, b, X_Wb, std::numeric_limits<double>::infinity(), out);
   return out;
 }
 

@@ -34,4 +34,11 @@ ConvexCore convexCore(const Shape& shape);
 SignedDistance signedDistance(const ConvexCore& a, const Pose& X_Wa, const ConvexCore& b,
                               const Pose& X_Wb);
 
+/// The signed distance of a and b if it is below bound (returns true, out filled exactly as by
+/// signedDistance); false otherwise. Stops as soon as GJK proves the distance is at least bound,
+/// which makes far pairs in a broadphase's candidate list cheap. bound in metres, may be
+/// negative.
+bool signedDistanceBelow(const ConvexCore& a, const Pose& X_Wa, const ConvexCore& b,
+                         const Pose& X_Wb, double bound, SignedDistance& out);
+
 }  // namespace baustelle

@@ -576,13 +576,30 @@ TEST(SignedDistance, AgreesWithBruteForceAndBulletOnRandomPolytopes) {
   EXPECT_GE(bullet_all.within_1e6, kPairs * 995 / 1000);
 }
 
-TEST(SignedDistance, ShapeKindsAreReportedThroughTheCoreApi) {
-  // The precomputed-core entry point gives the same answer as the Shape one.
-  const Shape a = Capsule{0.1, 0.5}, b = Box{Vec3(0.3, 0.2, 0.1)};
-  const Pose X_b = translation(0.4, 0.1, 0.2);
-  const SignedDistance s1 = signedDistance(a, Pose::Identity(), b, X_b);
-  const SignedDistance s2 = signedDistance(convexCore(a), Pose::Identity(), convexCore(b), X_b);
-  EXPECT_EQ(s1.distance, s2.distance);
+TEST(SignedDistance, CoreApiAndEarlyOutAgreeWithFullAnswer) {
+  std::mt19937_64 rng(41);
+  std::uniform_real_distribution<double> u(0.2, 0.8), bound(-0.5, 1.5);
+  const Shape shapes[] = {Sphere{0.3}, Box{Vec3(0.4, 0.9, 0.3)}, Capsule{0.2, 0.7},
+                          Cylinder{0.3, 0.5}, convexOf(randomPolytope(rng, 14, 0.7))};
+  int below = 0;
+  for (int i = 0; i < 500; ++i) {
+    const Shape& a = shapes[i % 5];
+    const Shape& b = shapes[(i / 5) % 5];
+    const Pose X_a = randomPose(rng, 1.5), X_b = randomPose(rng, 1.5);
+    const SignedDistance full = signedDistance(a, X_a, b, X_b);
+    const SignedDistance core = signedDistance(convexCore(a), X_a, convexCore(b), X_b);
+    EXPECT_EQ(full.distance, core.distance);
+    const double limit = bound(rng);
+    SignedDistance early;
+    const bool is_below = signedDistanceBelow(convexCore(a), X_a, convexCore(b), X_b, limit, early);
+    EXPECT_EQ(is_below, full.distance < limit) << i << " d=" << full.distance << " bound=" << limit;
+    if (is_below) {
+      EXPECT_EQ(early.distance, full.distance);
+      EXPECT_EQ(early.normal_W, full.normal_W);
+      ++below;
+    }
+  }
+  EXPECT_GT(below, 100);
 }
 
 }  // namespace

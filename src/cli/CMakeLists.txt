@@ -1,4 +1,10 @@
 file(GLOB cli_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_executable(baustelle ${cli_sources})
-target_link_libraries(baustelle PRIVATE baustelle::geometry CLI11::CLI11 spdlog::spdlog fmt::fmt
+target_include_directories(baustelle PRIVATE ${PROJECT_SOURCE_DIR}/src)
+target_link_libraries(baustelle PRIVATE CLI11::CLI11 spdlog::spdlog fmt::fmt
                                         nlohmann_json::nlohmann_json)
+foreach(module geometry design robot site collision stability logic optim komo motion planner plan report)
+  if(TARGET baustelle_${module})
+    target_link_libraries(baustelle PRIVATE baustelle::${module})
+  endif()
+endforeach()

@@ -1,12 +1,62 @@
 // baustelle: the command-line front end. Thin: parses options, calls the modules, maps errors
-// to exit codes (0 ok, 1 the answer is "no" / a check failed, 2 bad input or usage).
-#include <CLI/CLI.hpp>
+// to exit codes (see command.hpp and docs/cli.md).
+#include <spdlog/sinks/stdout_color_sinks.h>
+#include <spdlog/spdlog.h>
 
 #include <cstdio>
+#include <exception>
+
+#include "cli/command.hpp"
+#include "design/error.hpp"
+
+namespace baustelle::cli {
+
+int runGuarded(const std::function<int()>& body) {
+  try {
+    return body();
+  } catch (const InputError& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return kBadInput;
+  } catch (const std::invalid_argument& e) {
+    std::fprintf(stderr, "error: %s\n", e.what());
+    return kBadInput;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "internal error: %s\n", e.what());
+    return kInternal;
+  }
+}
+
+}  // namespace baustelle::cli
 
 int main(int argc, char** argv) {
-  CLI::App app{"Baustelle: plans how robots build a building"};
+  using namespace baustelle::cli;
+  CLI::App app{
+      "Baustelle: plans how robots build a building.\n"
+      "Exit codes: 0 ok, 1 a check answered no, 2 bad input or usage, 3 internal error."};
+  app.set_version_flag("--version", "baustelle 0.1.0");
+  int verbosity = 0;
+  bool quiet = false;
+  app.add_flag("-v,--verbose", verbosity, "more output (repeat for debug)");
+  app.add_flag("-q,--quiet", quiet, "only errors");
   app.require_subcommand(1);
-  CLI11_PARSE(app, argc, argv);
-  return 0;
+
+  int exit_code = kOk;
+  addDesignCommands(app, &exit_code);
+
+  app.parse_complete_callback([&] {
+    auto logger = spdlog::stderr_color_mt("baustelle");
+    logger->set_pattern("%^%l%$: %v");
+    spdlog::set_default_logger(logger);
+    spdlog::set_level(quiet            ? spdlog::level::err
+                      : verbosity >= 2 ? spdlog::level::debug
+                      : verbosity == 1 ? spdlog::level::info
+                                       : spdlog::level::warn);
+  });
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);
+    return code == 0 ? kOk : kBadInput;
+  }
+  return exit_code;
 }

@@ -1,0 +1,25 @@
+#pragma once
+// Shared pieces of the CLI: global verbosity, the error-to-exit-code mapping, and the
+// registration functions of each group of subcommands (one file per group).
+
+#include <CLI/CLI.hpp>
+
+#include <functional>
+
+namespace baustelle::cli {
+
+/// Exit codes (docs/cli.md).
+enum ExitCode : int {
+  kOk = 0,        ///< success
+  kNo = 1,        ///< a check answered "no": does not stand, does not verify, not all placed
+  kBadInput = 2,  ///< bad input or usage; the message names file, place and problem
+  kInternal = 3,  ///< a bug in Baustelle (please report)
+};
+
+/// Runs body and maps exceptions to exit codes with a one-line message on stderr.
+int runGuarded(const std::function<int()>& body);
+
+/// Each group adds its subcommands; the callback stores the exit code in *exit_code.
+void addDesignCommands(CLI::App& app, int* exit_code);
+
+}  // namespace baustelle::cli

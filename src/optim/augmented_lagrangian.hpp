@@ -52,7 +52,8 @@
 //
 // Performance: after the first solve of a structure, solve() allocates only its result; the
 // inner loop (evaluation, Jacobian gather, J^T W J scatter, LDL^T, solve) is allocation-free.
-// Deterministic: no randomness, fixed iteration order.
+// Deterministic: no randomness, fixed iteration order. A solver object is not thread-safe (it
+// owns the workspace): use one per thread.
 
 #include <functional>
 #include <limits>

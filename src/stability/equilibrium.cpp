@@ -84,6 +84,7 @@ struct EquilibriumSolver::Impl {
   LinearProgram lp;
   ClpHandle clp;
   bool solved_once = false;
+  bool has_basis = false;  ///< false after an interior-point solve (no vertex basis yet)
 
   Impl(const StabilityModel& m, const EquilibriumOptions& o) : model(m), opt(o) {
     validate(opt, static_cast<int>(model.interfaces.size()));
@@ -317,6 +318,7 @@ struct EquilibriumSolver::Impl {
     clp->loadProblem(lp.numCols(), lp.numRows(), lp.start.data(), lp.index.data(), lp.value.data(),
                      lp.col_lower.data(), lp.col_upper.data(), lp.cost.data(), lp.row_lower.data(),
                      lp.row_upper.data());
+    clp->createStatus();  // all-slack basis; warm starts edit it
   }
 
   // Whether the new state only adds parts and releases fixed ones.
@@ -466,7 +468,7 @@ struct EquilibriumSolver::Impl {
 
   EquilibriumResult extract(bool warm) const {
     EquilibriumResult res;
-    res.solved = clp->isProvenOptimal();
+    res.solved = lp.numRows() == 0 || clp->isProvenOptimal();
     res.warm_started = warm;
     res.rows = lp.numRows();
     res.columns = lp.numCols();
@@ -560,18 +562,30 @@ EquilibriumResult EquilibriumSolver::solve(std::span<const int> parts, std::span
   im.checkState(parts, fixed, in, fx);
   const bool warm = options_.warm_start && im.canExtend(in, fx);
   if (warm) {
+    if (!im.has_basis) {  // last solve was an interior point: get a vertex basis first
+      im.clp->primal(1);
+      im.has_basis = true;
+    }
     im.extend(parts, fx);
     im.clp->primal();
   } else {
     im.buildCold(parts, in, fx);
     im.loadIntoClp();
-    im.clp->dual();
+    im.has_basis = im.lp.numRows() < options_.barrier_min_rows;
+    if (im.lp.numRows() == 0) {
+      // Nothing free: nothing to solve (CLP is not asked about an empty LP).
+    } else if (im.has_basis) {
+      im.clp->dual();
+    } else {
+      im.clp->barrier(false);
+    }
   }
-  if (!im.clp->isProvenOptimal()) {  // numerical trouble: once more from the slack basis
+  if (im.lp.numRows() > 0 && !im.clp->isProvenOptimal()) {  // numerical trouble: retry
     im.clp->allSlackBasis(true);
-    im.clp->primal();
+    im.clp->dual();
+    im.has_basis = true;
   }
-  im.solved_once = im.clp->isProvenOptimal();
+  im.solved_once = im.lp.numRows() == 0 || im.clp->isProvenOptimal();
   EquilibriumResult res = im.extract(warm);
   res.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   return res;
@@ -600,9 +614,15 @@ double psiEquilibrium(EquilibriumSolver& solver, std::span<const int> placed,
   std::vector<int> sorted = state;
   std::sort(sorted.begin(), sorted.end());
   if (!state.empty()) {
-    if (solver.checkpointParts() == sorted) {
+    const std::vector<int> saved = solver.checkpointParts();
+    if (saved == sorted) {
       solver.restoreCheckpoint();
     } else {
+      // An older checkpoint inside U (the previous subgoal's U) still warm-starts U.
+      if (!saved.empty() &&
+          std::includes(sorted.begin(), sorted.end(), saved.begin(), saved.end())) {
+        solver.restoreCheckpoint();
+      }
       solver.solve(state);
       solver.saveCheckpoint();
     }

@@ -71,6 +71,12 @@ struct EquilibriumOptions {
   double tolerance = 1e-6;
   /// EquilibriumSolver only: reuse the previous LP and basis when parts are added/released.
   bool warm_start = true;
+  /// Cold solves of LPs with at least this many rows use CLP's barrier (interior point, no
+  /// crossover; a vertex basis is made on demand before the next warm start), smaller ones the
+  /// dual simplex from the slack basis. The barrier scales far better (376-part dome: 0.45 s vs
+  /// 3.7 s) but its optimal props are the centre of the optimal face, not a vertex: when several
+  /// parts could equally be propped, all of them are named.
+  int barrier_min_rows = 600;
 };
 
 /// Throws std::invalid_argument naming the bad option (mu < 0, sides < 3, negative capacity,

@@ -81,6 +81,12 @@ bool standsChecked(const StabilityModel& model, const std::vector<int>& parts,
   EXPECT_TRUE(full.feasible);
   EXPECT_NEAR(full.objective, r.objective, 1e-6 * std::max(1.0, r.objective));
   EXPECT_EQ(solveWithGlpk(lp, false).feasible, r.stands) << "GLPK feasibility disagrees";
+  EquilibriumOptions interior = options;  // the barrier path of large cold solves
+  interior.barrier_min_rows = 0;
+  const EquilibriumResult rb = check(model, parts, fixed, interior);
+  EXPECT_TRUE(rb.solved);
+  EXPECT_EQ(rb.stands, r.stands) << "barrier and dual simplex disagree";
+  EXPECT_NEAR(rb.objective, r.objective, 1e-6 * std::max(1.0, r.objective));
   EquilibriumOptions other = options;
   other.measure = options.measure == ImbalanceMeasure::kProps ? ImbalanceMeasure::kExcessTension
                                                               : ImbalanceMeasure::kProps;
@@ -239,16 +245,23 @@ TEST(Equilibrium, BoltTensionCapacityHoldsATippingPost) {
 
 // ---- Warm starts give the cold answers
 // ------------------------------------------------------------
-TEST(Equilibrium, WarmStartsAlongASequenceMatchColdSolves) {
+class WarmStart : public ::testing::TestWithParam<int> {};
+
+// Param: barrier_min_rows; 0 makes the first (cold) solve an interior point, so the first warm
+// start has to make a vertex basis first.
+TEST_P(WarmStart, AlongASequenceMatchColdSolves) {
   EquilibriumOptions o;
   o.mu = 0.7;
   const Design d = testing::courseDome(5.0, 0.5, 3, 0.7, 1.6);
   const StabilityModel model = makeStabilityModel(d);
-  EquilibriumSolver solver(model, o);
-  std::vector<int> state;
+  EquilibriumOptions ow = o;
+  ow.barrier_min_rows = GetParam();
+  EquilibriumSolver solver(model, ow);
+  std::vector<int> state{0, 1, 2};  // a cold start with free parts
+  EXPECT_FALSE(solver.solve(state).warm_started);
   int warm = 0;
   const int count = 24;  // the first course and a half: closed ring, then staggered blocks
-  for (int p = 0; p < count; ++p) {
+  for (int p = 3; p < count; ++p) {
     // Place p held by a robot, then release it: both transitions warm-start.
     state.push_back(p);
     const std::vector<int> held{p};
@@ -264,11 +277,12 @@ TEST(Equilibrium, WarmStartsAlongASequenceMatchColdSolves) {
       warm += w.warm_started ? 1 : 0;
     }
   }
-  EXPECT_EQ(warm, 2 * count - 1);
+  EXPECT_EQ(warm, 2 * (count - 3));
   // Removing a part is not an extension: a cold rebuild.
   state.pop_back();
   EXPECT_FALSE(solver.solve(state).warm_started);
 }
+INSTANTIATE_TEST_SUITE_P(ColdSolver, WarmStart, ::testing::Values(600, 0));
 
 TEST(Equilibrium, PsiEquilibriumIsZeroIffEveryIntermediateStateStands) {
   EquilibriumOptions o;

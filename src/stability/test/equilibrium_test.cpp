@@ -19,7 +19,7 @@ EquilibriumResult check(const StabilityModel& model, const std::vector<int>& par
   return checkEquilibrium(model, parts, fixed, o);
 }
 
-// ---- GLPK: a second solver on the same LP ------------------------------------------------------
+// ---- GLPK: a second solver on the same LP
 struct GlpkAnswer {
   bool feasible = false;
   double objective = 0;  ///< normalised like EquilibriumResult::objective
@@ -105,7 +105,6 @@ std::vector<int> unbalancedParts(const EquilibriumResult& r) {
 }
 
 // ---- A block on a slope stands iff tan(theta) <= mu
-// ----------------------------------------------
 TEST(Equilibrium, BlockOnSlopeStandsExactlyUpToTheFrictionAngle) {
   for (double mu : {0.3, 0.5, 0.8}) {
     for (int sides : {4, 8}) {
@@ -137,7 +136,6 @@ TEST(Equilibrium, BlockOnSlopeStandsExactlyUpToTheFrictionAngle) {
 }
 
 // ---- Harmonic stack: the classic overhang limit
-// --------------------------------------------------
 TEST(Equilibrium, HarmonicStackStandsBelowTheLimitAndFallsAbove) {
   EquilibriumOptions o;
   o.mu = 0.8;
@@ -156,7 +154,6 @@ TEST(Equilibrium, HarmonicStackStandsBelowTheLimitAndFallsAbove) {
 }
 
 // ---- Semicircular voussoir arch: minimum thickness t/R ~ 0.1075 (Milankovitch)
-// ---------------------
 TEST(Equilibrium, VoussoirArchStandsAboveTheMinimumThickness) {
   EquilibriumOptions o;
   o.mu = 1.0;  // friction not limiting
@@ -190,7 +187,7 @@ TEST(Equilibrium, ArchMissingItsKeystoneFallsAndNamesTheVoussoirs) {
   EXPECT_TRUE(standsChecked(model, parts, {n / 2 - 1, n / 2 + 1}, o));
 }
 
-// ---- Lateral load: sliding at fraction mu, tipping at half-width / centre height ---------------
+// ---- Lateral load: sliding at fraction mu, tipping at half-width / centre height
 TEST(Equilibrium, LateralLoadSlidesAndTipsAtTheAnalyticFractions) {
   Design flat;
   testing::addPart(flat, "slab", testing::boxCorners({0, 0, 0}, {1, 1, 0.2}));
@@ -244,7 +241,6 @@ TEST(Equilibrium, BoltTensionCapacityHoldsATippingPost) {
 }
 
 // ---- Warm starts give the cold answers
-// ------------------------------------------------------------
 class WarmStart : public ::testing::TestWithParam<int> {};
 
 // Param: barrier_min_rows; 0 makes the first (cold) solve an interior point, so the first warm
@@ -337,8 +333,24 @@ TEST(Equilibrium, RejectsBadStatesAndOptions) {
   EXPECT_TRUE(check(model, {0, 1}, {0, 1}).stands);
 }
 
+// CLP returned a wrong "optimal" objective (0.056 instead of 0) on an LP with rounding-level
+// entries such as cos(pi/2) = 6e-17; the builder drops them and sorts each column's rows.
+TEST(Equilibrium, LpColumnsAreSortedWithoutNearZeroEntries) {
+  const Design d = testing::courseDome(5.0, 0.5, 2, 0.5, 1.6);
+  const StabilityModel model = makeStabilityModel(d);
+  const LinearProgram lp = equilibriumLp(model, firstParts(d.size()), {}, {});
+  ASSERT_GT(lp.numCols(), 0);
+  for (int c = 0; c < lp.numCols(); ++c) {
+    for (int e = lp.start[c]; e < lp.start[c + 1]; ++e) {
+      EXPECT_GT(std::abs(lp.value[e]), 1e-9) << "column " << c;
+      if (e > lp.start[c]) {
+        EXPECT_LT(lp.index[e - 1], lp.index[e]) << "column " << c;
+      }
+    }
+  }
+}
+
 // ---- Reports
-// ---------------------------------------------------------------------------------------
 TEST(StabilityReport, SequenceReportsNameTheFirstFailure) {
   const Design d = testing::harmonicStack({1.1, 0.9, 0.9, 0.9});
   const StabilityModel model = makeStabilityModel(d);

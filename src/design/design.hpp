@@ -4,6 +4,7 @@
 // and shared read-only (a DesignModel in the Pinocchio sense).
 
 #include <cstdint>
+#include <map>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -33,9 +34,17 @@ struct Interface {
   double area = 0;
 };
 
+/// Where a generated design came from, so it can be reproduced (written into design files).
+struct DesignOrigin {
+  std::string generator;                 ///< empty for designs not made by a generator
+  uint64_t seed = 0;                     ///< the generator's seed
+  std::map<std::string, double> params;  ///< every parameter, defaults included
+};
+
 struct Design {
   std::string name;
   std::string source;  ///< file it was loaded from, or "generator:NAME"
+  DesignOrigin origin;
   std::vector<Part> parts;
   /// neighbours[i]: indices of parts within the neighbour distance of part i, sorted.
   std::vector<std::vector<int>> neighbours;

@@ -301,9 +301,11 @@ std::string generatorDescription(const std::string& name) { return entryFor(name
 Design generateDesignUnfinalized(const std::string& name, const GeneratorParams& params,
                                  uint64_t seed) {
   const GeneratorEntry& entry = entryFor(name);
-  Design design = entry.generate(resolve(name, entry.params(), params), seed);
+  const ParamValues values = resolve(name, entry.params(), params);
+  Design design = entry.generate(values, seed);
   design.name = name;
   design.source = "generator:" + name;
+  design.origin = {name, seed, values.all()};
   return design;
 }
 

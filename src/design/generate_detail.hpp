@@ -16,6 +16,7 @@ class ParamValues {
   explicit ParamValues(std::map<std::string, double> values) : values_(std::move(values)) {}
   double operator[](const std::string& name) const { return values_.at(name); }
   int integer(const std::string& name) const { return static_cast<int>(values_.at(name)); }
+  const std::map<std::string, double>& all() const { return values_; }
 
  private:
   std::map<std::string, double> values_;

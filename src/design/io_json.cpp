@@ -402,6 +402,16 @@ Design readBaustelleJson(const Json& root, const std::string& file, const LoadOp
   } else {
     design.name = stemOf(file);
   }
+  if (const auto origin = doc.find("origin")) {
+    design.origin.generator = (*origin)["generator"].string();
+    design.origin.seed = static_cast<uint64_t>((*origin)["seed"].integer());
+    if (const auto params = origin->find("params")) {
+      for (const auto& [key, value] : root["origin"]["params"].items()) {
+        if (!value.is_number()) (*params)[key].fail("a parameter value must be a number");
+        design.origin.params[key] = value.get<double>();
+      }
+    }
+  }
   const JsonAt parts = doc["parts"];
   const size_t n = parts.arraySize();
   if (n == 0) parts.fail("the design has no parts");
@@ -434,7 +444,14 @@ std::string designToJson(const Design& design) {
   using io_detail::vec3Json;
   std::string out;
   out += "{\n  \"format\": \"baustelle-design\",\n  \"version\": 1,\n";
-  out += "  \"name\": " + Json(design.name).dump() + ",\n  \"units\": \"m\",\n  \"parts\": [";
+  out += "  \"name\": " + Json(design.name).dump() + ",\n  \"units\": \"m\",\n";
+  if (!design.origin.generator.empty()) {
+    const Json origin = {{"generator", design.origin.generator},
+                         {"seed", design.origin.seed},
+                         {"params", design.origin.params}};
+    out += "  \"origin\": " + origin.dump() + ",\n";
+  }
+  out += "  \"parts\": [";
   for (size_t i = 0; i < design.parts.size(); ++i) {
     const Part& part = design.parts[i];
     const std::string what = fmt::format("part \"{}\"", part.id);

@@ -85,6 +85,9 @@ void expectBitwiseEqual(const Vec3& a, const Vec3& b, const std::string& what) {
 // Every field of the model, every double bit for bit (source excepted).
 void expectIdentical(const Design& a, const Design& b) {
   EXPECT_EQ(a.name, b.name);
+  EXPECT_EQ(a.origin.generator, b.origin.generator);
+  EXPECT_EQ(a.origin.seed, b.origin.seed);
+  EXPECT_EQ(a.origin.params, b.origin.params);
   ASSERT_EQ(a.size(), b.size());
   for (int i = 0; i < a.size(); ++i) {
     const Part &p = a.parts[i], &q = b.parts[i];
@@ -239,7 +242,10 @@ TEST(JsonFormatTest, GeneratedDesignsRoundTripBitwise) {
   const TempDir dir;
   for (const std::string& name : generatorNames()) {
     SCOPED_TRACE(name);
-    const Design generated = generateDesign(name);
+    const Design generated = generateDesign(name, {}, 7);
+    EXPECT_EQ(generated.origin.generator, name);
+    EXPECT_EQ(generated.origin.seed, 7u);
+    EXPECT_FALSE(generated.origin.params.empty());
     const fs::path path = dir.path() / (name + ".json");
     writeDesign(generated, path);
     const Design loaded = loadDesign(path);

@@ -11,7 +11,8 @@ class InputError : public std::runtime_error {
  public:
   /// file: path or "<generator:NAME>"; where: JSON path ("/parts/3/pose"), "line 12", or "".
   InputError(std::string file, std::string where, const std::string& problem)
-      : std::runtime_error(format(file, where, problem)), file_(std::move(file)),
+      : std::runtime_error(format(file, where, problem)),
+        file_(std::move(file)),
         where_(std::move(where)) {}
   const std::string& file() const { return file_; }
   const std::string& where() const { return where_; }

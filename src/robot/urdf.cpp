@@ -1,5 +1,6 @@
 #include "robot/urdf.hpp"
 
+#include <cassert>
 #include <cerrno>
 #include <cmath>
 #include <cstdlib>
@@ -242,6 +243,29 @@ UrdfXml readUrdfXml(const std::string& xml, const std::string& file) {
                                  "parent joint",
                                  roots[0]));
   }
+  // Links on a cycle have parents but no path from the root. Caught here, before urdfdom, whose
+  // parent/child shared pointers would leak around the cycle.
+  std::map<std::string, std::vector<std::string>> children;
+  for (const JointXml& j : out.joints) children[j.parent].push_back(j.child);
+  std::map<std::string, bool> reached = {{roots[0], true}};
+  std::vector<std::string> stack = {roots[0]};
+  while (!stack.empty()) {
+    const std::string link = stack.back();
+    stack.pop_back();
+    for (const std::string& child : children[link]) {
+      if (!reached[child]) {
+        reached[child] = true;
+        stack.push_back(child);
+      }
+    }
+  }
+  for (const std::string& link : out.link_names) {
+    if (!reached[link]) {
+      throw InputError(
+          file, linkWhere(link, out.link_line[link]),
+          fmt::format("not connected to the root link '{}': the joints form a cycle", roots[0]));
+    }
+  }
   TiXmlPrinter printer;
   doc.Accept(&printer);
   out.rewritten = printer.CStr();
@@ -272,7 +296,9 @@ urdf::ModelInterfaceSharedPtr parseWithUrdfdom(const std::string& xml, const std
     exception = e.what();
   }
   console_bridge::restorePreviousOutputHandler();
-  if (!model) {
+  // urdfdom drops a malformed <collision> with an error message yet returns a model: any error
+  // is a failure, so no shape silently disappears.
+  if (!model || !collector.errors.empty()) {
     std::string why = collector.errors.empty() ? exception : collector.errors;
     if (why.empty()) why = "rejected without a message";
     throw InputError(file, "", "urdfdom: " + why);
@@ -412,13 +438,7 @@ RobotModel buildModel(const UrdfXml& xml, const urdf::ModelInterface& urdf_model
       stack.push_back({xml.joints[*it].child, *it});
     }
   }
-  for (const std::string& link : xml.link_names) {
-    if (!link_index.count(link)) {
-      throw InputError(
-          file, linkWhere(link, xml.link_line.at(link)),
-          fmt::format("not connected to the root link '{}': the joints form a cycle", root));
-    }
-  }
+  assert(link_index.size() == xml.link_names.size() && "readUrdfXml checks connectivity");
 
   model.q_lower.resize(model.nq);
   model.q_upper.resize(model.nq);

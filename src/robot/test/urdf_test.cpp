@@ -175,7 +175,16 @@ TEST(Urdf, MalformedDocumentsNameTheirProblem) {
        "link 'a'", "package:// paths are not supported"},
       // urdfdom's own checks come through with its message.
       {"bad origin", oneJointRobot(kParentChild + kLimit + "<origin xyz=\"1 2\"/>"), "",
-       "urdfdom: "},
+       "urdfdom: Parser found 2 elements but 3 expected"},
+      // urdfdom drops such a collision, logs an error and returns a model: still an error here.
+      {"dropped collision",
+       "<robot name=\"r\"><link name=\"a\"><collision><geometry><box size=\"1 1\"/></geometry>"
+       "</collision></link></robot>",
+       "", "urdfdom: Parser found 2 elements but 3 expected while parsing vector [1 1]"},
+      {"unknown geometry",
+       "<robot name=\"r\"><link name=\"a\"><collision><geometry><cone radius=\"1\"/>"
+       "</geometry></collision></link></robot>",
+       "", "Unknown geometry type 'cone'"},
   };
   for (const Malformed& c : cases) {
     try {

@@ -225,11 +225,15 @@ TEST(SiteLayout, LargeShell) {
   expectValidLayout(d, SiteOptions{});
 }
 
-// The generators' designs: the 2 m-scale arch and the 376-part pavilion, default options.
-TEST(SiteLayout, GeneratedArchAndPavilion) {
-  const Design arch = generateDesign("arch");
-  expectValidLayout(arch, SiteOptions{});
-  const Design buga = generateDesign("buga");
+// The generators' designs with default options: the 2 m-scale arch and the 376-part pavilion.
+TEST(SiteLayout, GeneratedArch) { expectValidLayout(generateDesignUnfinalized("arch"), {}); }
+
+TEST(SiteLayout, GeneratedPavilion) {
+#if defined(__SANITIZE_ADDRESS__)
+  // Generating the shell takes ~20 s under ASan; LargeShell covers the same code at that size.
+  GTEST_SKIP() << "slow under AddressSanitizer";
+#endif
+  const Design buga = generateDesignUnfinalized("buga");  // no neighbour graph needed
   ASSERT_EQ(buga.size(), 376);
   expectValidLayout(buga, SiteOptions{});
 }

@@ -1,0 +1,197 @@
+#include "komo/bounds.hpp"
+
+#include <chrono>
+#include <memory>
+
+#include <fmt/format.h>
+
+#include "komo/initialisation.hpp"
+
+namespace baustelle::komo {
+
+AugmentedLagrangianOptions defaultBoundSolverOptions() {
+  AugmentedLagrangianOptions o;
+  o.constraintTolerance = 1e-4;
+  o.stepTolerance = 1e-6;
+  o.outerStepTolerance = 1e-4;
+  o.maxOuterIterations = 100;
+  o.maxInnerIterations = 50;
+  o.initialPenalty = 1000.0;
+  return o;
+}
+
+IpoptOptions defaultBoundIpoptOptions() {
+  IpoptOptions o;
+  o.tolerance = 1e-6;
+  o.constraintTolerance = 1e-4;
+  o.maxIterations = 3000;
+  return o;
+}
+
+namespace {
+
+class Clock {
+ public:
+  double seconds() const {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
+  }
+
+ private:
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+};
+
+const char* boundTitle(BoundKind kind) {
+  switch (kind) {
+    case BoundKind::kPose:
+      return "P_pose";
+    case BoundKind::kSequence:
+      return "P_seq";
+    case BoundKind::kFull:
+      return "P_full";
+  }
+  return "?";
+}
+
+NlpResult runSolver(const BoundOptions& options, NlpProblem& problem, const Eigen::VectorXd& x,
+                    double budget, AugmentedLagrangianSolver& al) {
+  NlpStart start;
+  start.x = x;
+  if (options.solver_kind == SolverKind::kIpopt) {
+    IpoptOptions o = options.ipopt;
+    o.timeBudget = std::min(o.timeBudget, std::max(budget, 1e-3));
+    IpoptSolver ipopt(o);
+    return ipopt.solve(problem, start);
+  }
+  AugmentedLagrangianOptions o = options.solver;
+  o.timeBudget = std::min(o.timeBudget, std::max(budget, 1e-3));
+  al.setOptions(o);
+  return al.solve(problem, start);
+}
+
+std::string worstViolations(KomoProblem& problem, const Eigen::VectorXd& x, double tolerance) {
+  const std::vector<KomoProblem::Violation> v = problem.violations(x, tolerance);
+  std::string out;
+  for (std::size_t i = 0; i < v.size() && i < 3; ++i) {
+    if (!out.empty()) out += "; ";
+    out += fmt::format("{} = {:.4g}", v[i].name, v[i].value);
+  }
+  if (v.size() > 3) out += fmt::format("; and {} more", v.size() - 3);
+  return out;
+}
+
+RecheckOptions recheckOptions(const BoundOptions& options) {
+  RecheckOptions r = options.recheck_options;
+  r.lift_margin = options.komo.lift_margin;
+  r.handover_margin = options.komo.handover_margin;
+  return r;
+}
+
+// One solve plus the re-check; fills the result's solution, numbers and (on failure) reason.
+bool solveOnce(KomoProblem& problem, const Eigen::VectorXd& x, const BoundOptions& options,
+               double budget, AugmentedLagrangianSolver& al, BoundResult& out) {
+  out.last = runSolver(options, problem, x, budget, al);
+  ++out.solves;
+  out.cost = out.last.cost;
+  out.violation = out.last.maxViolation;
+  out.solution = extractSolution(problem, out.last.x);
+  out.rechecked = false;
+  if (!out.last.feasible) {
+    const double tol = options.solver_kind == SolverKind::kIpopt
+                           ? options.ipopt.constraintTolerance
+                           : options.solver.constraintTolerance;
+    out.reason = fmt::format("NLP {} with violation {:.4g}: {}", toString(out.last.status),
+                             out.last.maxViolation, worstViolations(problem, out.last.x, tol));
+    return false;
+  }
+  if (options.recheck) {
+    out.recheck = recheckSolution(problem.scene(), out.solution, recheckOptions(options));
+    out.rechecked = true;
+    if (!out.recheck.ok) {
+      out.reason = "re-check failed: " + out.recheck.summary();
+      return false;
+    }
+  }
+  out.reason.clear();
+  return true;
+}
+
+BoundResult solveWithRestarts(BoundKind kind, const Scene& scene, const Skeleton& skeleton,
+                              const StartState& start, const BoundOptions& options,
+                              std::mt19937_64& rng) {
+  const Clock clock;
+  BoundResult out;
+  out.kind = kind;
+  const double t_max = kind == BoundKind::kPose ? options.t_max_pose : options.t_max_seq;
+  KomoProblem problem(scene, skeleton, start, kind, options.komo);
+  Eigen::VectorXd x =
+      kind == BoundKind::kPose ? initialisePose(problem) : initialiseSequence(problem);
+  AugmentedLagrangianSolver al(options.solver);
+  while (true) {
+    out.feasible = solveOnce(problem, x, options, t_max - clock.seconds(), al, out);
+    if (out.feasible) break;
+    if (!options.restarts || clock.seconds() >= t_max || out.restarts >= options.max_restarts)
+      break;
+    x = out.last.x;
+    problem.recentreGrasps(x);
+    randomiseMobileBase(problem, x, rng);
+    ++out.restarts;
+  }
+  out.seconds = clock.seconds();
+  if (!out.feasible)
+    out.reason =
+        fmt::format("{} infeasible after {} solve(s) ({} restart(s)) in {:.3f} s; last: {}",
+                    boundTitle(kind), out.solves, out.restarts, out.seconds, out.reason);
+  return out;
+}
+
+}  // namespace
+
+BoundResult solvePose(const Scene& scene, const Skeleton& skeleton, const StartState& start,
+                      const BoundOptions& options, std::mt19937_64& rng) {
+  return solveWithRestarts(BoundKind::kPose, scene, skeleton, start, options, rng);
+}
+
+BoundResult solveSequence(const Scene& scene, const Skeleton& skeleton, const StartState& start,
+                          const BoundOptions& options, std::mt19937_64& rng) {
+  return solveWithRestarts(BoundKind::kSequence, scene, skeleton, start, options, rng);
+}
+
+BoundResult solveFull(const Scene& scene, const Skeleton& skeleton, const StartState& start,
+                      const BoundOptions& options, std::mt19937_64& rng, const BoundResult* seq) {
+  BoundResult own_seq;
+  if (seq == nullptr) {
+    own_seq = solveSequence(scene, skeleton, start, options, rng);
+    seq = &own_seq;
+  }
+  BoundResult out;
+  out.kind = BoundKind::kFull;
+  if (!seq->feasible || seq->solution.kind != BoundKind::kSequence) {
+    out.reason = "P_full not attempted: " +
+                 (seq->reason.empty() ? std::string("no P_seq solution") : seq->reason);
+    return out;
+  }
+  const Clock clock;
+  KomoProblem problem(scene, skeleton, start, BoundKind::kFull, options.komo);
+  const Eigen::VectorXd x = initialiseFull(problem, seq->solution);
+  AugmentedLagrangianSolver al(options.solver);
+  out.feasible = solveOnce(problem, x, options, options.t_max_full, al, out);
+  out.seconds = clock.seconds();
+  if (!out.feasible)
+    out.reason = fmt::format("P_full infeasible in {:.3f} s: {}", out.seconds, out.reason);
+  return out;
+}
+
+BoundResult solveBound(BoundKind kind, const Scene& scene, const Skeleton& skeleton,
+                       const StartState& start, const BoundOptions& options, std::mt19937_64& rng) {
+  switch (kind) {
+    case BoundKind::kPose:
+      return solvePose(scene, skeleton, start, options, rng);
+    case BoundKind::kSequence:
+      return solveSequence(scene, skeleton, start, options, rng);
+    case BoundKind::kFull:
+      return solveFull(scene, skeleton, start, options, rng);
+  }
+  return {};
+}
+
+}  // namespace baustelle::komo

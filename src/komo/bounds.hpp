@@ -1,0 +1,97 @@
+#pragma once
+// The geometric bounds of DESIGN.md 4 behind one interface (OMPL-like: problem description in,
+// verdict out, the caller never needs to know which solver ran):
+//   skeleton + scene (world state) + start + options (budget) + RNG -> BoundResult
+// with the verdict (feasible or not, and why), cost, constraint violation, time, restarts,
+// solves, the solution and its independent re-check.
+//
+//   P_pose  solvePose      per place action one slice: the mobile robot holds the part exactly at
+//                          its target (fitPose, touch), collision-free against what is placed
+//                          before it, within limits
+//   P_seq   solveSequence  the K + 1 switch configurations jointly (slice 0 = the start), both
+//                          robots, all grasps, the handover; cost = squared slice differences
+//   P_full  solveFull      n_t slices per phase, accelerations as cost, zero velocity at the
+//                          switches, collisions at every slice; initialised from P_seq
+//
+// Stochastic restarts (P_pose, P_seq): when a solve fails, re-solve from the previous final
+// state with only the mobile robot's base x, y randomised (initialisation.hpp), until success or
+// the bound's time budget t_max; `restarts` counts them. The RNG is passed in (seeded by the
+// caller), so a run is reproducible.
+
+#include <random>
+#include <string>
+
+#include "komo/problem.hpp"
+#include "komo/recheck.hpp"
+#include "komo/scene.hpp"
+#include "komo/skeleton.hpp"
+#include "komo/solution.hpp"
+#include "optim/augmented_lagrangian.hpp"
+#include "optim/ipopt_solver.hpp"
+
+namespace baustelle::komo {
+
+/// Which NLP solver a bound uses (Ipopt for cross-checks and benchmarks).
+enum class SolverKind { kAugmentedLagrangian, kIpopt };
+
+/// The bounds' augmented-Lagrangian defaults: constraint tolerance 1e-4 (0.1 mm, well inside the
+/// re-check's 1 mm), at most 100 outer and 50 inner iterations.
+AugmentedLagrangianOptions defaultBoundSolverOptions();
+/// The bounds' Ipopt defaults: L-BFGS, tolerance 1e-6, constraint tolerance 1e-4.
+IpoptOptions defaultBoundIpoptOptions();
+
+/// Options of the bounds, with documented defaults.
+struct BoundOptions {
+  KomoOptions komo;  ///< margins, weights, n_t, phase duration
+  /// Augmented-Lagrangian settings (its timeBudget is capped by the bound's remaining budget).
+  AugmentedLagrangianOptions solver = defaultBoundSolverOptions();
+  SolverKind solver_kind = SolverKind::kAugmentedLagrangian;
+  IpoptOptions ipopt = defaultBoundIpoptOptions();
+  /// Time budgets t_max per bound in s: restarts stop when spent; the bound is then infeasible.
+  double t_max_pose = 1.0;
+  double t_max_seq = 2.0;
+  double t_max_full = 5.0;
+  bool restarts = true;  ///< stochastic restarts for P_pose and P_seq
+  int max_restarts = 1000;
+  /// Re-check every NLP solution independently; a failed re-check counts as a failed solve
+  /// (so restarts continue) and the verdict is infeasible with the re-check's reason.
+  bool recheck = true;
+  /// Tolerances of the re-check (its lift and handover margins are taken from komo).
+  RecheckOptions recheck_options;
+};
+
+/// The verdict of a bound.
+struct BoundResult {
+  BoundKind kind = BoundKind::kPose;
+  bool feasible = false;
+  std::string reason;     ///< why infeasible ("" when feasible)
+  double cost = 0;        ///< NLP cost of the returned solution
+  double violation = 0;   ///< max constraint violation of the returned solution
+  double seconds = 0;     ///< wall time of this bound (P_full: excluding the P_seq it ran)
+  int restarts = 0;       ///< restarts used (0 = the first solve succeeded)
+  int solves = 0;         ///< NLP solves
+  Solution solution;      ///< of the last solve (meaningful when feasible)
+  NlpResult last;         ///< the last NLP result
+  RecheckReport recheck;  ///< of the returned solution (when options.recheck)
+  bool rechecked = false;
+};
+
+/// P_pose (file comment).
+BoundResult solvePose(const Scene& scene, const Skeleton& skeleton, const StartState& start,
+                      const BoundOptions& options, std::mt19937_64& rng);
+
+/// P_seq (file comment).
+BoundResult solveSequence(const Scene& scene, const Skeleton& skeleton, const StartState& start,
+                          const BoundOptions& options, std::mt19937_64& rng);
+
+/// P_full (file comment), initialised from seq (a feasible P_seq result of the same skeleton);
+/// without one it runs solveSequence first and fails with its reason when that fails.
+BoundResult solveFull(const Scene& scene, const Skeleton& skeleton, const StartState& start,
+                      const BoundOptions& options, std::mt19937_64& rng,
+                      const BoundResult* seq = nullptr);
+
+/// Dispatches to the bound of kind.
+BoundResult solveBound(BoundKind kind, const Scene& scene, const Skeleton& skeleton,
+                       const StartState& start, const BoundOptions& options, std::mt19937_64& rng);
+
+}  // namespace baustelle::komo

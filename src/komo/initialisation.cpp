@@ -1,0 +1,413 @@
+#include "komo/initialisation.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "geometry/distance.hpp"
+#include "robot/data.hpp"
+#include "robot/kinematics.hpp"
+#include "site/reach.hpp"
+
+namespace baustelle::komo {
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+Mat3 rotZ(double a) { return Eigen::AngleAxisd(a, Vec3::UnitZ()).toRotationMatrix(); }
+Mat3 rotY(double a) { return Eigen::AngleAxisd(a, Vec3::UnitY()).toRotationMatrix(); }
+
+double unwrapNear(double angle, double ref) {
+  return angle + 2 * kPi * std::round((ref - angle) / (2 * kPi));
+}
+
+double yawOf(const Mat3& R) { return std::atan2(R(1, 0), R(0, 0)); }
+
+// Constants of the mobile robot's chain, read from its model by forward kinematics at q = 0,
+// in the robot's base frame B: q = [x, y, yaw, lift, pitch, roll].
+struct MobileChain {
+  Vec3 yaw_axis0_B;  // yaw axis origin at x = y = 0
+  Vec3 pivot_off_B;  // pitch joint origin minus yaw axis origin at yaw = 0, lift = 0
+  Vec3 arm_B;        // tool origin minus pitch joint origin at yaw = pitch = roll = 0
+  Mat3 R_BG0;        // tool rotation in B at q = 0
+};
+
+MobileChain mobileChain(const Scene& scene) {
+  const RobotModel& m = scene.model(kMobile);
+  const auto type = [&](int i) { return m.joints[m.q_joint[i]].type; };
+  if (m.nq != 6 || type(0) != JointType::kPrismatic || type(1) != JointType::kPrismatic ||
+      (type(2) != JointType::kContinuous && type(2) != JointType::kRevolute) ||
+      type(3) != JointType::kPrismatic || type(4) != JointType::kRevolute)
+    throw std::invalid_argument(
+        fmt::format("komo: mobile robot '{}' is not of the x-y-yaw-lift-pitch-roll kind", m.name));
+  RobotData d(m);
+  d.X_WB = scene.robots[kMobile].X_WB;
+  forwardKinematics(m, d, Eigen::VectorXd::Zero(6));
+  const Pose X_BW = d.X_WB.inverse();
+  MobileChain c;
+  c.yaw_axis0_B = X_BW * d.p_WJ[m.q_joint[2]];
+  c.pivot_off_B = X_BW * d.p_WJ[m.q_joint[4]] - c.yaw_axis0_B;
+  c.arm_B =
+      X_BW * d.X_WL[scene.robots[kMobile].tool_frame].translation() - X_BW * d.p_WJ[m.q_joint[4]];
+  c.R_BG0 = X_BW.linear() * d.X_WL[scene.robots[kMobile].tool_frame].linear();
+  return c;
+}
+
+bool clampInto(const RobotModel& m, Eigen::VectorXd& q) {
+  bool ok = true;
+  for (int i = 0; i < m.nq; ++i) {
+    if (q[i] < m.q_lower[i] - 1e-9 || q[i] > m.q_upper[i] + 1e-9) ok = false;
+    q[i] = std::clamp(q[i], m.q_lower[i], m.q_upper[i]);
+  }
+  return ok;
+}
+
+Pose toolPose(const Scene& scene, int robot, const Eigen::VectorXd& q) {
+  RobotData d(scene.model(robot));
+  d.X_WB = scene.robots[robot].X_WB;
+  forwardKinematics(scene.model(robot), d, q);
+  return d.X_WL[scene.robots[robot].tool_frame];
+}
+
+// Smallest signed distance (capped at cap) of the mobile robot's moving bodies at q from the
+// static world, the given parts at their targets, and the ground (except ground-contact bodies).
+// The tool body is ignored against skip_part (the part it holds).
+double mobileClearance(const Scene& scene, const Eigen::VectorXd& q,
+                       const std::vector<int>& static_parts, int skip_part, double cap) {
+  const RobotModel& m = scene.model(kMobile);
+  const RobotInstance& robot = scene.robots[kMobile];
+  RobotData d(m);
+  d.X_WB = robot.X_WB;
+  forwardKinematics(m, d, q);
+  computeCollisionPoses(m, d);
+  double best = cap;
+  std::vector<int> candidates;
+  for (const int b : robot.moving_bodies) {
+    const Shape& shape = m.bodies[b].shape;
+    Aabb box = boundingBox(shape, d.X_WS[b]);
+    box.lo.array() -= cap;
+    box.hi.array() += cap;
+    candidates.clear();
+    scene.bvh.query(box, candidates);
+    for (const int k : candidates)
+      if (scene.statics[k].robot != kMobile)
+        best = std::min(
+            best, signedDistance(shape, d.X_WS[b], scene.statics[k].shape, scene.statics[k].X_WS)
+                      .distance);
+    for (const int p : static_parts) {
+      if (p == skip_part && robot.is_tool_body[b]) continue;
+      const Pose& X = scene.X_WP_target[p];
+      if (!boundingBox(scene.part_shape[p], X).overlaps(box)) continue;
+      best = std::min(best, signedDistance(shape, d.X_WS[b], scene.part_shape[p], X).distance);
+    }
+    if (!robot.ground_contact[b]) best = std::min(best, groundDistance(shape, d.X_WS[b]).distance);
+  }
+  return best;
+}
+
+// Lowest vertex of a polytope rotated by R (z coordinate), and the face whose rotated normal
+// points most upward.
+double lowestZ(const ConvexPolytope& poly, const Mat3& R) {
+  double z = std::numeric_limits<double>::infinity();
+  for (const Vec3& v : poly.vertices) z = std::min(z, (R * v).z());
+  return z;
+}
+
+int topFace(const ConvexPolytope& poly, const Mat3& R) {
+  int best = 0;
+  double best_z = -2;
+  for (int f = 0; f < static_cast<int>(poly.faces.size()); ++f) {
+    const double z = (R * faceNormal(poly, f)).z();
+    if (z > best_z) {
+      best_z = z;
+      best = f;
+    }
+  }
+  return best;
+}
+
+// Yaw psi minimising the angle between Rz(psi) R_a and R_b.
+double bestYaw(const Mat3& R_a, const Mat3& R_b) {
+  const Mat3 A = R_a * R_b.transpose();
+  return std::atan2(A(0, 1) - A(1, 0), A(0, 0) + A(1, 1));
+}
+
+}  // namespace
+
+Eigen::VectorXd craneConfigurationAt(const Scene& scene, const Vec3& p_W, double hook_yaw_W,
+                                     const Eigen::VectorXd& q_ref) {
+  const RobotInstance& crane = scene.robots[kCrane];
+  const RobotModel& m = scene.model(kCrane);
+  Eigen::VectorXd q = craneReachConfiguration(scene.crane_reach, crane.X_WB.inverse() * p_W);
+  for (int i = 0; i < m.nq; ++i)
+    if (m.joints[m.q_joint[i]].type == JointType::kContinuous) q[i] = unwrapNear(q[i], q_ref[i]);
+  // Hook yaw (joint 3, about the hook's z axis): turn the hook to the requested world yaw.
+  q[3] = 0.0;
+  const double yaw0 = yawOf(toolPose(scene, kCrane, q).linear());
+  q[3] = unwrapNear(hook_yaw_W - yaw0, q_ref[3]);
+  clampInto(m, q);
+  return q;
+}
+
+bool mobileConfigurationFor(const Scene& scene, const Pose& X_WG, const Eigen::VectorXd& q_ref,
+                            Eigen::VectorXd& q) {
+  const MobileChain c = mobileChain(scene);
+  const RobotModel& m = scene.model(kMobile);
+  const Pose X_BW = scene.robots[kMobile].X_WB.inverse();
+  const Mat3 R = X_BW.linear() * X_WG.linear() * c.R_BG0.transpose();
+  const Vec3 p = X_BW * X_WG.translation();
+  const Vec3 d = R.col(0);
+  double pitch = std::asin(std::clamp(d.z(), -1.0, 1.0));
+  double yaw = std::hypot(d.x(), d.y()) > 1e-9 ? std::atan2(d.y(), d.x()) : q_ref[2];
+  const Mat3 M = rotY(pitch) * rotZ(-yaw) * R;  // = Rx(roll) for an exact pose
+  double roll = std::atan2(M(2, 1), M(1, 1));
+  yaw = unwrapNear(yaw, q_ref[2]);
+  bool ok = true;
+  if (pitch < m.q_lower[4] || pitch > m.q_upper[4]) {
+    ok = false;
+    pitch = std::clamp(pitch, m.q_lower[4], m.q_upper[4]);
+  }
+  const Vec3 pivot = p - rotZ(yaw) * rotY(-pitch) * c.arm_B;
+  const Vec3 axis = pivot - rotZ(yaw) * Vec3(c.pivot_off_B.x(), c.pivot_off_B.y(), 0.0);
+  q.resize(6);
+  q[0] = axis.x() - c.yaw_axis0_B.x();
+  q[1] = axis.y() - c.yaw_axis0_B.y();
+  q[2] = yaw;
+  q[3] = pivot.z() - c.yaw_axis0_B.z() - c.pivot_off_B.z();
+  q[4] = pitch;
+  q[5] = roll;
+  if (!clampInto(m, q)) ok = false;
+  return ok;
+}
+
+MobileGraspChoice chooseMobileGrasp(const Scene& scene, int part, const Eigen::VectorXd& q_ref,
+                                    const std::vector<int>& static_parts, double margin) {
+  const ConvexPolytope& poly = scene.polytope(part);
+  const Pose& X_t = scene.X_WP_target[part];
+  const Mat3& R_s = scene.X_WP_stock[part].linear();
+  const RobotModel& m = scene.model(kMobile);
+  const MobileChain c = mobileChain(scene);
+  MobileGraspChoice best;
+  best.score = std::numeric_limits<double>::infinity();
+  for (int f = 0; f < static_cast<int>(poly.faces.size()); ++f) {
+    const Vec3 n_P = faceNormal(poly, f);
+    const Vec3 d_W = -(X_t.linear() * n_P);  // gripper x axis pushes into the face
+    const double yaw = std::atan2(d_W.y(), d_W.x());
+    const double pitch = std::asin(std::clamp(d_W.z(), -1.0, 1.0));
+    Pose X_WG = Pose::Identity();
+    X_WG.linear() = scene.robots[kMobile].X_WB.linear() * rotZ(yaw) * rotY(-pitch) * c.R_BG0;
+    X_WG.translation() = X_t * faceCentroid(poly, f);
+    Eigen::VectorXd q;
+    const bool exact = mobileConfigurationFor(scene, X_WG, q_ref, q);
+    double score = 0.0;
+    // Reachability: how far the clamped configuration's tool is from the wanted pose.
+    const Pose X_reached = toolPose(scene, kMobile, q);
+    score += 10.0 * (X_reached.translation() - X_WG.translation()).norm();
+    score += 3.0 * rotationAngle(X_reached.linear(), X_WG.linear());
+    // The same face at the handover (part lying as in the stock, up to yaw): the gripper's pitch
+    // must be within limits there too, and the pivot low enough for the lift.
+    const double pitch_ho = std::asin(std::clamp(-(R_s * n_P).z(), -1.0, 1.0));
+    score += 2.0 * std::max(0.0, m.q_lower[4] - pitch_ho);
+    score += 2.0 * std::max(0.0, pitch_ho - m.q_upper[4]);
+    // Clearance of the robot from everything around the target.
+    const double clearance = mobileClearance(scene, q, static_parts, part, 0.5);
+    score += 5.0 * std::max(0.0, margin + 0.1 - clearance);
+    // Slight preference for level approaches (more reach to spare) and short base moves.
+    score += 0.05 * pitch + 0.002 * (q.head<2>() - q_ref.head<2>()).norm();
+    if (score < best.score) {
+      best.score = score;
+      best.face = f;
+      best.q = q;
+      best.X_HP = X_reached.inverse() * X_t;
+      best.reachable = exact;
+    }
+  }
+  return best;
+}
+
+Eigen::VectorXd initialisePose(KomoProblem& problem) {
+  const Scene& scene = problem.scene();
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(problem.dimension());
+  std::vector<int> placed_before;
+  for (int k = 0; k < static_cast<int>(problem.skeleton().size()); ++k) {
+    const Action& a = problem.skeleton()[k];
+    if (a.kind != ActionKind::kPlace) continue;
+    const int t = problem.actionSlice(k);
+    const MobileGraspChoice choice = chooseMobileGrasp(
+        scene, a.part, problem.start().q_mobile, placed_before, problem.options().robot_margin);
+    problem.setConfiguration(x, t, kMobile, choice.q);
+    int g = -1;
+    for (int j = 0; j < problem.numGrasps(); ++j)
+      if (problem.grasp(j).part == a.part) g = j;
+    problem.setGraspNominal(g, choice.X_HP.linear());
+    problem.setGraspPose(x, g, choice.X_HP);
+    placed_before.push_back(a.part);
+  }
+  return x;
+}
+
+Eigen::VectorXd initialiseSequence(KomoProblem& problem) {
+  const Scene& scene = problem.scene();
+  const KomoOptions& o = problem.options();
+  const int S = problem.numSlices() - 1;
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(problem.dimension());
+  // Keyframes per robot: (slice, q); slice 0 is the start.
+  std::vector<std::pair<int, Eigen::VectorXd>> keys[kNumRobots];
+  for (int r = 0; r < kNumRobots; ++r) keys[r].push_back({0, problem.start().q(r)});
+  Eigen::VectorXd q_crane = problem.start().q_crane, q_mobile = problem.start().q_mobile;
+  std::vector<int> placed_before;
+  for (const PartSchedule& ps : problem.schedule()) {
+    const int part = ps.part;
+    const ConvexPolytope& poly = scene.polytope(part);
+    const Pose& X_s = scene.X_WP_stock[part];
+    const Pose& X_t = scene.X_WP_target[part];
+    // Pick: hook at the centre of the top face, upright.
+    const int f = topFace(poly, X_s.linear());
+    const Vec3 p_top = X_s * faceCentroid(poly, f);
+    const Eigen::VectorXd q_pick = craneConfigurationAt(scene, p_top, 0.0, q_crane);
+    const Pose X_WH_pick = toolPose(scene, kCrane, q_pick);
+    const Pose X_HP_crane = X_WH_pick.inverse() * X_s;
+    problem.setGraspNominal(ps.crane_grasp, X_HP_crane.linear());
+    problem.setGraspPose(x, ps.crane_grasp, X_HP_crane);
+    keys[kCrane].push_back({problem.actionSlice(ps.pick), q_pick});
+    if (ps.lift >= 0) {
+      Eigen::VectorXd q_lift = q_pick;
+      q_lift[2] = std::min(q_lift[2] + o.lift_margin + 0.5, scene.model(kCrane).q_upper[2]);
+      keys[kCrane].push_back({problem.actionSlice(ps.lift), q_lift});
+    }
+    // Handover: part centroid above the target centroid, turned (about z) towards the target
+    // orientation, its lowest point a little above the preHandover margin.
+    const double yaw = bestYaw(X_s.linear(), X_t.linear());
+    Pose X_WP_ho = Pose::Identity();
+    X_WP_ho.linear() = rotZ(yaw) * X_s.linear();
+    double z_top = -std::numeric_limits<double>::infinity();
+    for (const Vec3& v : poly.vertices) z_top = std::max(z_top, (X_t * v).z());
+    const Vec3 c_t = X_t * scene.p_PCentroid[part];
+    const Vec3 c_off = X_WP_ho.linear() * scene.p_PCentroid[part];
+    X_WP_ho.translation() = Vec3(c_t.x() - c_off.x(), c_t.y() - c_off.y(),
+                                 z_top + o.handover_margin + 0.1 - lowestZ(poly, X_WP_ho.linear()));
+    const Pose X_WH_ho = X_WP_ho * X_HP_crane.inverse();
+    const Eigen::VectorXd q_ho_c =
+        craneConfigurationAt(scene, X_WH_ho.translation(), yawOf(X_WH_ho.linear()), q_pick);
+    keys[kCrane].push_back({problem.actionSlice(ps.handover), q_ho_c});
+    q_crane = q_ho_c;
+    // Place: the best gripper face; handover: the same grasp on the part held by the crane.
+    const MobileGraspChoice choice =
+        chooseMobileGrasp(scene, part, q_mobile, placed_before, o.robot_margin);
+    problem.setGraspNominal(ps.mobile_grasp, choice.X_HP.linear());
+    problem.setGraspPose(x, ps.mobile_grasp, choice.X_HP);
+    const Pose X_WP_ho_actual = toolPose(scene, kCrane, q_ho_c) * X_HP_crane;
+    Eigen::VectorXd q_ho_m;
+    mobileConfigurationFor(scene, X_WP_ho_actual * choice.X_HP.inverse(), choice.q, q_ho_m);
+    keys[kMobile].push_back({problem.actionSlice(ps.handover), q_ho_m});
+    keys[kMobile].push_back({problem.actionSlice(ps.place), choice.q});
+    q_mobile = choice.q;
+    placed_before.push_back(part);
+  }
+  for (int r = 0; r < kNumRobots; ++r) {
+    auto& k = keys[r];
+    std::sort(k.begin(), k.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (int t = 1; t <= S; ++t) {
+      std::size_t j = 0;
+      while (j + 1 < k.size() && k[j + 1].first < t) ++j;
+      Eigen::VectorXd q;
+      if (j + 1 >= k.size()) {
+        q = k.back().second;
+      } else {
+        const double u = static_cast<double>(t - k[j].first) / (k[j + 1].first - k[j].first);
+        q = (1 - u) * k[j].second + u * k[j + 1].second;
+      }
+      problem.setConfiguration(x, t, r, q);
+    }
+  }
+  return x;
+}
+
+Eigen::VectorXd initialiseFull(KomoProblem& full, const Solution& seq) {
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(full.dimension());
+  const int n = full.options().slices_per_phase;
+  const int S = full.numSlices() - 1;
+  if (seq.kind != BoundKind::kSequence || static_cast<int>(seq.times.size()) * n != S + n ||
+      seq.grasps.size() != static_cast<std::size_t>(full.numGrasps()))
+    throw std::invalid_argument("komo: initialiseFull needs the P_seq solution of the skeleton");
+  const auto smooth = [](double u) {
+    u = std::clamp(u, 0.0, 1.0);
+    return u * u * (3.0 - 2.0 * u);
+  };
+  // The crane's hoist (joint 2) moves first when lifting a part off the stock and last when
+  // approaching one, so the interpolated hook rises and descends vertically near the stock.
+  std::vector<int> hoist_first(seq.skeleton.size() + 1, 0);
+  for (int k = 0; k < static_cast<int>(seq.skeleton.size()); ++k) {
+    if (seq.skeleton[k].kind == ActionKind::kPick) hoist_first[k + 1] = -1;  // phase k+1
+    if (seq.skeleton[k].kind == ActionKind::kLiftUp) hoist_first[k + 1] = 1;
+  }
+  for (int t = 1; t <= S; ++t) {
+    const int k = (t + n - 1) / n;  // phase 1..K
+    const int j = t - (k - 1) * n;  // 1..n within the phase
+    const double u = std::min(1.0, static_cast<double>(j) / (n - 1));
+    for (int r = 0; r < kNumRobots; ++r) {
+      const Eigen::VectorXd& a = seq.q[r][k - 1];
+      const Eigen::VectorXd& b = seq.q[r][k];
+      Eigen::VectorXd q = a + smooth(u) * (b - a);
+      if (r == kCrane && hoist_first[k] != 0) {
+        const double early = smooth(2.0 * u), late = smooth(2.0 * u - 1.0);
+        for (int i = 0; i < q.size(); ++i) {
+          const bool hoist = i == 2;
+          const double s = (hoist == (hoist_first[k] > 0)) ? early : late;
+          q[i] = a[i] + s * (b[i] - a[i]);
+        }
+      }
+      full.setConfiguration(x, t, r, q);
+    }
+  }
+  for (int g = 0; g < full.numGrasps(); ++g) {
+    full.setGraspNominal(g, seq.grasps[g].X_HP.linear());
+    full.setGraspPose(x, g, seq.grasps[g].X_HP);
+  }
+  return x;
+}
+
+void randomiseMobileBase(const KomoProblem& problem, Eigen::VectorXd& x, std::mt19937_64& rng) {
+  const Scene& scene = problem.scene();
+  const RobotModel& m = scene.model(kMobile);
+  const MobileChain c = mobileChain(scene);
+  const double reach = std::hypot(c.pivot_off_B.x(), c.pivot_off_B.y()) + c.arm_B.norm();
+  const Pose X_BW = scene.robots[kMobile].X_WB.inverse();
+  std::uniform_real_distribution<double> unit(0.0, 1.0);
+  for (const PartSchedule& ps : problem.schedule()) {
+    const Vec3 c_B = X_BW * (scene.X_WP_target[ps.part] * scene.p_PCentroid[ps.part]);
+    Eigen::Vector2d q_xy = Eigen::Vector2d::Zero();
+    for (int attempt = 0; attempt < 50; ++attempt) {
+      // Uniform in the annulus [0.5, reach] by area.
+      const double r0 = 0.5;
+      const double rho = std::sqrt(r0 * r0 + unit(rng) * (reach * reach - r0 * r0));
+      const double phi = 2 * kPi * unit(rng);
+      q_xy = Eigen::Vector2d(c_B.x() + rho * std::cos(phi) - c.yaw_axis0_B.x(),
+                             c_B.y() + rho * std::sin(phi) - c.yaw_axis0_B.y());
+      if (q_xy.x() >= m.q_lower[0] && q_xy.x() <= m.q_upper[0] && q_xy.y() >= m.q_lower[1] &&
+          q_xy.y() <= m.q_upper[1])
+        break;
+    }
+    q_xy.x() = std::clamp(q_xy.x(), m.q_lower[0], m.q_upper[0]);
+    q_xy.y() = std::clamp(q_xy.y(), m.q_lower[1], m.q_upper[1]);
+    std::vector<int> slices;
+    if (problem.kind() == BoundKind::kPose) {
+      slices.push_back(problem.actionSlice(ps.place));
+    } else {
+      for (int t = problem.actionSlice(ps.handover); t <= problem.actionSlice(ps.place); ++t)
+        slices.push_back(t);
+    }
+    for (const int t : slices) {
+      const int off = problem.qOffset(t, kMobile);
+      if (off < 0) continue;
+      x[off] = q_xy.x();
+      x[off + 1] = q_xy.y();
+    }
+  }
+}
+
+}  // namespace baustelle::komo

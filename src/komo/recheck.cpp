@@ -1,0 +1,296 @@
+#include "komo/recheck.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+#include "geometry/distance.hpp"
+#include "robot/data.hpp"
+#include "robot/kinematics.hpp"
+
+namespace baustelle::komo {
+
+std::string RecheckReport::summary() const {
+  if (ok) return fmt::format("ok ({} samples, min distance {:.4f} m)", samples, min_distance);
+  return fmt::format("{} violation(s), first: {}", num_violations,
+                     violations.empty() ? std::string("?") : violations.front());
+}
+
+namespace {
+
+// Everything the re-check derives from the solution for one part.
+struct PartTrack {
+  int part = -1;
+  int crane = -1, mobile = -1;                          // grasp indices into solution.grasps
+  int pick = -1, lift = -1, handover = -1, place = -1;  // slices
+};
+
+class Checker {
+ public:
+  Checker(const Scene& scene, const Solution& sol, const RecheckOptions& o)
+      : scene_(scene),
+        sol_(sol),
+        o_(o),
+        data_{RobotData(scene.model(kCrane)), RobotData(scene.model(kMobile))} {
+    for (int r = 0; r < kNumRobots; ++r) data_[r].X_WB = scene.robots[r].X_WB;
+    ground_.shape = Box{Vec3(2000.0, 2000.0, 20.0)};
+    ground_.X_WS = Pose::Identity();
+    ground_.X_WS.translation() = Vec3(0, 0, -10.0);
+    ground_.box = boundingBox(ground_.shape, ground_.X_WS);
+    for (int g = 0; g < static_cast<int>(sol.grasps.size()); ++g) {
+      PartTrack& t = track(sol.grasps[g].part);
+      (sol.grasps[g].robot == kCrane ? t.crane : t.mobile) = g;
+    }
+    for (int k = 0; k < static_cast<int>(sol.skeleton.size()); ++k) {
+      PartTrack& t = track(sol.skeleton[k].part);
+      const int s = sol.action_slices[k];
+      switch (sol.skeleton[k].kind) {
+        case ActionKind::kPick:
+          t.pick = s;
+          break;
+        case ActionKind::kLiftUp:
+          t.lift = s;
+          break;
+        case ActionKind::kHandover:
+          t.handover = s;
+          break;
+        case ActionKind::kPlace:
+          t.place = s;
+          break;
+      }
+    }
+  }
+
+  RecheckReport run() {
+    const int S = sol_.numSlices();
+    if (sol_.kind == BoundKind::kFull) {
+      const int sub = std::max(1, o_.substeps);
+      for (int t = 0; t + 1 < S; ++t)
+        for (int j = (t == 0 ? 1 : 0); j < sub; ++j) sample(t, static_cast<double>(j) / sub);
+      sample(S - 1, 0.0);
+    } else {
+      for (int t = sol_.kind == BoundKind::kPose ? 0 : 1; t < S; ++t) sample(t, 0.0);
+    }
+    checkSwitches();
+    return report_;
+  }
+
+ private:
+  PartTrack& track(int part) {
+    for (PartTrack& t : tracks_)
+      if (t.part == part) return t;
+    tracks_.push_back(PartTrack{});
+    tracks_.back().part = part;
+    return tracks_.back();
+  }
+
+  void fail(const std::string& message) {
+    report_.ok = false;
+    ++report_.num_violations;
+    if (static_cast<int>(report_.violations.size()) < o_.max_messages)
+      report_.violations.push_back(message);
+  }
+
+  bool present(int r) const { return !sol_.q[r].empty(); }
+
+  Eigen::VectorXd interpolate(int r, int t, double u) const {
+    if (u == 0.0) return sol_.q[r][t];
+    return (1.0 - u) * sol_.q[r][t] + u * sol_.q[r][t + 1];
+  }
+
+  void forward(int r, const Eigen::VectorXd& q) {
+    forwardKinematics(scene_.model(r), data_[r], q);
+    computeCollisionPoses(scene_.model(r), data_[r]);
+  }
+
+  const Pose& toolPose(int r) const { return data_[r].X_WL[scene_.robots[r].tool_frame]; }
+
+  // Where part p is at slice t (modes by the slice), and which robot holds it (-1 if none).
+  Pose partPose(const PartTrack& p, int t, int& holder) const {
+    holder = -1;
+    if (sol_.kind == BoundKind::kPose)
+      return t >= p.place ? scene_.X_WP_target[p.part] : scene_.X_WP_stock[p.part];
+    if (t < p.pick) return scene_.X_WP_stock[p.part];
+    if (t >= p.place) return scene_.X_WP_target[p.part];
+    const int g = t < p.handover ? p.crane : p.mobile;
+    holder = sol_.grasps[g].robot;
+    return toolPose(holder) * sol_.grasps[g].X_HP;
+  }
+
+  void pair(const Shape& a, const Pose& X_a, const Aabb& box_a, const Shape& b, const Pose& X_b,
+            const Aabb& box_b, const std::string& name_a, const std::string& name_b, double time) {
+    if (!box_a.overlaps(box_b, o_.penetration_tolerance)) return;
+    const double d = signedDistance(a, X_a, b, X_b).distance;
+    ++report_.distance_queries;
+    report_.min_distance = std::min(report_.min_distance, d);
+    if (d < -o_.penetration_tolerance)
+      fail(fmt::format("t = {:.3f} s: {} and {} penetrate by {:.4f} m", time, name_a, name_b, -d));
+  }
+
+  void sample(int t, double u) {
+    ++report_.samples;
+    const double time = (1.0 - u) * sol_.times[t] + (u > 0 ? u * sol_.times[t + 1] : 0.0);
+    for (int r = 0; r < kNumRobots; ++r) {
+      if (!present(r)) continue;
+      const Eigen::VectorXd q = interpolate(r, t, u);
+      const RobotModel& m = scene_.model(r);
+      for (int i = 0; i < m.nq; ++i)
+        if (!(q[i] >= m.q_lower[i] - o_.limit_tolerance &&
+              q[i] <= m.q_upper[i] + o_.limit_tolerance))
+          fail(fmt::format("t = {:.3f} s: {} joint {} = {:.5f} outside [{:.5f}, {:.5f}]", time,
+                           robotName(r), m.qName(i), q[i], m.q_lower[i], m.q_upper[i]));
+      forward(r, q);
+    }
+    // Moving things: robot bodies and held parts; static things: parts at rest, scene statics.
+    struct Thing {
+      const Shape* shape;
+      Pose X;
+      Aabb box;
+      int robot;  // robot it belongs to / is held by (-1: static)
+      bool ground_contact;
+      std::string name;
+    };
+    std::vector<Thing> moving, resting;
+    for (int r = 0; r < kNumRobots; ++r) {
+      if (!present(r)) continue;
+      const RobotModel& m = scene_.model(r);
+      for (const int b : scene_.robots[r].moving_bodies)
+        moving.push_back({&m.bodies[b].shape, data_[r].X_WS[b],
+                          boundingBox(m.bodies[b].shape, data_[r].X_WS[b]), r,
+                          scene_.robots[r].ground_contact[b] != 0,
+                          fmt::format("{} {}", robotName(r), m.bodies[b].name)});
+    }
+    std::vector<int> held_index;
+    for (const PartTrack& p : tracks_) {
+      int holder = -1;
+      const Pose X = partPose(p, t, holder);
+      const std::string& id = scene_.design->parts[p.part].id;
+      if (holder >= 0) {
+        held_index.push_back(static_cast<int>(moving.size()));
+        moving.push_back({&scene_.part_shape[p.part], X, boundingBox(scene_.part_shape[p.part], X),
+                          -1 - holder, false,
+                          fmt::format("{} (held by the {})", id, robotName(holder))});
+      } else {
+        resting.push_back({&scene_.part_shape[p.part], X, boundingBox(scene_.part_shape[p.part], X),
+                           -1, false, id});
+      }
+    }
+    for (std::size_t i = 0; i < moving.size(); ++i) {
+      const Thing& a = moving[i];
+      for (const StaticObject& so : scene_.statics)
+        if (so.robot < 0 || so.robot != a.robot)
+          pair(*a.shape, a.X, a.box, so.shape, so.X_WS, so.box, a.name, so.name, time);
+      for (const Thing& b : resting)
+        pair(*a.shape, a.X, a.box, *b.shape, b.X, b.box, a.name, b.name, time);
+      if (!a.ground_contact)
+        pair(*a.shape, a.X, a.box, ground_.shape, ground_.X_WS, ground_.box, a.name, ground_name_,
+             time);
+      for (std::size_t j = i + 1; j < moving.size(); ++j) {
+        const Thing& b = moving[j];
+        // Robot self-pairs are excluded by the models' design (robot >= 0 on both, equal).
+        if (a.robot >= 0 && a.robot == b.robot) continue;
+        pair(*a.shape, a.X, a.box, *b.shape, b.X, b.box, a.name, b.name, time);
+      }
+    }
+  }
+
+  void checkPose(const Pose& X, const Pose& X_ref, const std::string& what) {
+    const double dp = (X.translation() - X_ref.translation()).norm();
+    const double da = rotationAngle(X.linear(), X_ref.linear());
+    if (dp > o_.position_tolerance || da > o_.angle_tolerance)
+      fail(fmt::format("{}: pose off by {:.5f} m and {:.4f} deg", what, dp, da * 180.0 / M_PI));
+  }
+
+  Pose heldAt(int g, int t) {
+    const Solution::Grasp& grasp = sol_.grasps[g];
+    forward(grasp.robot, sol_.q[grasp.robot][t]);
+    return toolPose(grasp.robot) * grasp.X_HP;
+  }
+
+  void checkTouch(int g, int t) {
+    const Solution::Grasp& grasp = sol_.grasps[g];
+    const RobotInstance& robot = scene_.robots[grasp.robot];
+    forward(grasp.robot, sol_.q[grasp.robot][t]);
+    const Pose X_WP = toolPose(grasp.robot) * grasp.X_HP;
+    const double d = signedDistance(scene_.model(grasp.robot).bodies[robot.tool_body].shape,
+                                    data_[grasp.robot].X_WS[robot.tool_body],
+                                    scene_.part_shape[grasp.part], X_WP)
+                         .distance;
+    if (std::abs(d) > o_.touch_tolerance)
+      fail(fmt::format("touch {} {}: distance {:.5f} m", robotName(grasp.robot),
+                       scene_.design->parts[grasp.part].id, d));
+  }
+
+  double lowest(int part, const Pose& X) const {
+    double z = std::numeric_limits<double>::infinity();
+    for (const Vec3& v : scene_.polytope(part).vertices) z = std::min(z, (X * v).z());
+    return z;
+  }
+
+  void zeroVelocity(int r, int s, const std::string& what) {
+    if (s < 1) return;
+    const double dq = (sol_.q[r][s] - sol_.q[r][s - 1]).cwiseAbs().maxCoeff();
+    if (dq > o_.velocity_tolerance)
+      fail(fmt::format("{}: the {} moves by {:.5f} per slice at the switch", what, robotName(r),
+                       dq));
+  }
+
+  void checkSwitches() {
+    for (const PartTrack& p : tracks_) {
+      const std::string& id = scene_.design->parts[p.part].id;
+      if (sol_.kind == BoundKind::kPose) {
+        if (p.mobile < 0 || p.place < 0) continue;
+        checkPose(heldAt(p.mobile, p.place), scene_.X_WP_target[p.part], "place " + id);
+        checkTouch(p.mobile, p.place);
+        continue;
+      }
+      if (p.crane < 0 || p.mobile < 0) {
+        fail("part " + id + " lacks a grasp");
+        continue;
+      }
+      checkPose(heldAt(p.crane, p.pick), scene_.X_WP_stock[p.part], "pick " + id);
+      checkTouch(p.crane, p.pick);
+      const Pose X_c = heldAt(p.crane, p.handover);
+      checkPose(heldAt(p.mobile, p.handover), X_c, "handover " + id);
+      checkTouch(p.mobile, p.handover);
+      checkPose(heldAt(p.mobile, p.place), scene_.X_WP_target[p.part], "place " + id);
+      if (p.lift >= 0) {
+        const double z = lowest(p.part, heldAt(p.crane, p.lift));
+        if (z < o_.lift_margin - o_.position_tolerance)
+          fail(fmt::format("postLift {}: lowest point at {:.4f} m", id, z));
+      }
+      double z_top = -std::numeric_limits<double>::infinity();
+      for (const Vec3& v : scene_.polytope(p.part).vertices)
+        z_top = std::max(z_top, (scene_.X_WP_target[p.part] * v).z());
+      const double z_ho = lowest(p.part, X_c);
+      if (z_ho < z_top + o_.handover_margin - o_.position_tolerance)
+        fail(fmt::format("preHandover {}: lowest point {:.4f} m, target top {:.4f} m", id, z_ho,
+                         z_top));
+      if (sol_.kind == BoundKind::kFull) {
+        zeroVelocity(kCrane, p.pick, "pick " + id);
+        zeroVelocity(kCrane, p.handover, "handover " + id);
+        zeroVelocity(kMobile, p.handover, "handover " + id);
+        zeroVelocity(kMobile, p.place, "place " + id);
+      }
+    }
+  }
+
+  const Scene& scene_;
+  const Solution& sol_;
+  const RecheckOptions& o_;
+  std::array<RobotData, kNumRobots> data_;
+  StaticObject ground_;
+  const std::string ground_name_ = "the ground";
+  std::vector<PartTrack> tracks_;
+  RecheckReport report_;
+};
+
+}  // namespace
+
+RecheckReport recheckSolution(const Scene& scene, const Solution& solution,
+                              const RecheckOptions& options) {
+  return Checker(scene, solution, options).run();
+}
+
+}  // namespace baustelle::komo

@@ -1,0 +1,258 @@
+#include "komo/scene.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "robot/data.hpp"
+#include "robot/kinematics.hpp"
+
+namespace baustelle::komo {
+
+const char* robotName(int robot) { return robot == kCrane ? "crane" : "mobile"; }
+
+// ---------------------------------------------------------------------------------------------
+// StaticBvh
+
+StaticBvh::StaticBvh(std::span<const Aabb> boxes) : boxes_(boxes.begin(), boxes.end()) {
+  std::vector<int> items(boxes.size());
+  for (std::size_t i = 0; i < items.size(); ++i) items[i] = static_cast<int>(i);
+  if (!items.empty()) {
+    nodes_.reserve(2 * items.size());
+    build(items, 0, static_cast<int>(items.size()), boxes);
+  }
+  items_ = std::move(items);
+}
+
+int StaticBvh::build(std::vector<int>& items, int first, int count, std::span<const Aabb> boxes) {
+  const int index = static_cast<int>(nodes_.size());
+  nodes_.emplace_back();
+  Aabb box;
+  for (int i = first; i < first + count; ++i) box.extend(boxes[items[i]]);
+  nodes_[index].box = box;
+  if (count <= 4) {
+    nodes_[index].first = first;
+    nodes_[index].count = count;
+    return index;
+  }
+  // Split at the median centre along the longest axis.
+  int axis = 0;
+  box.size().maxCoeff(&axis);
+  const int mid = first + count / 2;
+  std::nth_element(items.begin() + first, items.begin() + mid, items.begin() + first + count,
+                   [&](int a, int b) { return boxes[a].center()[axis] < boxes[b].center()[axis]; });
+  const int left = build(items, first, mid - first, boxes);
+  const int right = build(items, mid, first + count - mid, boxes);
+  nodes_[index].left = left;
+  nodes_[index].right = right;
+  return index;
+}
+
+void StaticBvh::query(const Aabb& query, std::vector<int>& out) const {
+  if (nodes_.empty()) return;
+  // Explicit stack: the tree depth is logarithmic, 64 levels are never reached.
+  std::array<int, 64> stack;
+  int top = 0;
+  stack[top++] = 0;
+  while (top > 0) {
+    const Node& node = nodes_[stack[--top]];
+    if (!node.box.overlaps(query)) continue;
+    if (node.left < 0) {
+      for (int i = node.first; i < node.first + node.count; ++i)
+        if (boxes_[items_[i]].overlaps(query)) out.push_back(items_[i]);
+    } else {
+      stack[top++] = node.left;
+      stack[top++] = node.right;
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Scene
+
+const ConvexPolytope& Scene::polytope(int part) const {
+  return *std::get<Convex>(part_shape[part]).polytope;
+}
+
+namespace {
+
+RobotInstance makeRobot(const RobotModel& model, const Pose& X_WB, const std::string& tool,
+                        const SceneOptions& options) {
+  RobotInstance r;
+  r.model = std::make_shared<const RobotModel>(model);
+  r.X_WB = X_WB;
+  r.tool_frame = model.frameIndex(tool);
+  if (r.tool_frame < 0)
+    throw std::invalid_argument(
+        fmt::format("komo: robot '{}' has no tool frame '{}'", model.name, tool));
+  // Walk up through fixed joints to the first link with a collision body.
+  int link = r.tool_frame;
+  while (link >= 0) {
+    const auto it = std::find_if(model.bodies.begin(), model.bodies.end(),
+                                 [&](const CollisionBody& b) { return b.link == link; });
+    if (it != model.bodies.end()) {
+      r.tool_link = link;
+      r.tool_body = static_cast<int>(it - model.bodies.begin());
+      break;
+    }
+    const int joint = model.links[link].joint;
+    if (joint < 0 || model.joints[joint].type != JointType::kFixed) break;
+    link = model.links[link].parent;
+  }
+  if (r.tool_body < 0)
+    throw std::invalid_argument(
+        fmt::format("komo: robot '{}': no collision body rigidly attached to tool frame '{}'",
+                    model.name, tool));
+  RobotData data(*r.model);
+  data.X_WB = X_WB;
+  forwardKinematics(*r.model, data, r.model->neutralConfiguration());
+  r.X_HS_tool =
+      data.X_WL[r.tool_frame].inverse() * data.X_WL[r.tool_link] * model.bodies[r.tool_body].X_LS;
+  const int nb = static_cast<int>(model.bodies.size());
+  r.is_tool_body.assign(nb, 0);
+  r.ground_contact.assign(nb, 0);
+  for (int b = 0; b < nb; ++b) {
+    const CollisionBody& body = model.bodies[b];
+    if (body.link == r.tool_link) r.is_tool_body[b] = 1;
+    if (!model.links[body.link].support.empty()) r.moving_bodies.push_back(b);
+    for (const std::string& name : options.ground_contact_bodies)
+      if (body.name == name) r.ground_contact[b] = 1;
+  }
+  return r;
+}
+
+}  // namespace
+
+Scene makeScene(const Design& design, const RobotModel& crane, const RobotModel& mobile,
+                const SiteLayout& layout, std::span<const int> placed, std::span<const int> active,
+                const SceneOptions& options) {
+  const int n = design.size();
+  if (static_cast<int>(layout.X_WP_stock.size()) != n)
+    throw std::invalid_argument("komo: the site layout was computed for another design");
+  if (!(options.part_scale > 0.0)) throw std::invalid_argument("komo: part_scale must be positive");
+  Scene s;
+  s.design = &design;
+  s.part_scale = options.part_scale;
+  s.robots[kCrane] = makeRobot(withJointLimits(crane, layout.crane_q_lower, layout.crane_q_upper),
+                               layout.crane_X_WB, options.crane_tool, options);
+  s.robots[kMobile] =
+      makeRobot(withJointLimits(mobile, layout.mobile_q_lower, layout.mobile_q_upper),
+                layout.mobile_X_WB, options.mobile_tool, options);
+  s.mobile_area = layout.mobile_area;
+  s.crane_reach = layout.crane_reach;
+
+  s.part_shape.reserve(n);
+  for (const Part& part : design.parts) {
+    const Vec3 c = volumeCentroid(part.geometry);
+    s.p_PCentroid.push_back(c);
+    s.part_shape.emplace_back(Convex{
+        std::make_shared<const ConvexPolytope>(scaledAbout(part.geometry, options.part_scale, c))});
+    s.X_WP_target.push_back(part.X_WP);
+  }
+  s.X_WP_stock = layout.X_WP_stock;
+  s.placed.assign(n, 0);
+  std::vector<char> is_active(n, 0);
+  for (const int p : placed) {
+    if (p < 0 || p >= n) throw std::invalid_argument(fmt::format("komo: bad placed part {}", p));
+    s.placed[p] = 1;
+  }
+  for (const int p : active) {
+    if (p < 0 || p >= n) throw std::invalid_argument(fmt::format("komo: bad active part {}", p));
+    if (s.placed[p])
+      throw std::invalid_argument(
+          fmt::format("komo: part {} is both placed and to be placed", design.parts[p].id));
+    if (!is_active[p]) s.active_parts.push_back(p);
+    is_active[p] = 1;
+  }
+
+  for (int p = 0; p < n; ++p) {
+    if (is_active[p]) continue;
+    StaticObject o;
+    o.shape = s.part_shape[p];
+    o.X_WS = s.placed[p] ? s.X_WP_target[p] : s.X_WP_stock[p];
+    o.box = boundingBox(o.shape, o.X_WS);
+    o.part = p;
+    o.name = design.parts[p].id + (s.placed[p] ? " (placed)" : " (stock)");
+    s.statics.push_back(std::move(o));
+  }
+  // Bodies on a robot's root link never move: they belong to the static world.
+  for (int r = 0; r < kNumRobots; ++r) {
+    const RobotModel& model = s.model(r);
+    RobotData data(model);
+    data.X_WB = s.robots[r].X_WB;
+    forwardKinematics(model, data, model.neutralConfiguration());
+    computeCollisionPoses(model, data);
+    for (std::size_t b = 0; b < model.bodies.size(); ++b) {
+      if (!model.links[model.bodies[b].link].support.empty()) continue;
+      StaticObject o;
+      o.shape = model.bodies[b].shape;
+      o.X_WS = data.X_WS[b];
+      o.box = boundingBox(o.shape, o.X_WS);
+      o.robot = r;
+      o.name = std::string(robotName(r)) + " " + model.bodies[b].name;
+      s.statics.push_back(std::move(o));
+    }
+  }
+  std::vector<Aabb> boxes;
+  boxes.reserve(s.statics.size());
+  for (const StaticObject& o : s.statics) boxes.push_back(o.box);
+  s.bvh = StaticBvh(boxes);
+  return s;
+}
+
+StartState siteStartState(const SiteLayout& layout) {
+  return StartState{layout.crane_q_start, layout.mobile_q_start};
+}
+
+SignedDistance groundDistance(const Shape& shape, const Pose& X_WS) {
+  const Mat3& R = X_WS.linear();
+  const Vec3 down_S = R.transpose() * Vec3(0, 0, -1);  // -z in the shape frame
+  Vec3 p_S = Vec3::Zero();
+  double extra = 0.0;  // radius to subtract below the support point of the core
+  switch (shape.index()) {
+    case 0:
+      extra = std::get<Sphere>(shape).radius;
+      break;
+    case 1: {
+      const Vec3 h = 0.5 * std::get<Box>(shape).size;
+      p_S = Vec3(down_S.x() >= 0 ? h.x() : -h.x(), down_S.y() >= 0 ? h.y() : -h.y(),
+                 down_S.z() >= 0 ? h.z() : -h.z());
+      break;
+    }
+    case 2: {
+      const Capsule& cap = std::get<Capsule>(shape);
+      p_S = Vec3(0, 0, down_S.z() >= 0 ? 0.5 * cap.length : -0.5 * cap.length);
+      extra = cap.radius;
+      break;
+    }
+    case 3: {
+      const Cylinder& cyl = std::get<Cylinder>(shape);
+      const double s = std::hypot(down_S.x(), down_S.y());
+      p_S.z() = down_S.z() >= 0 ? 0.5 * cyl.length : -0.5 * cyl.length;
+      if (s > 1e-12) p_S.head<2>() = cyl.radius * down_S.head<2>() / s;
+      break;
+    }
+    case 4: {
+      const ConvexPolytope& poly = *std::get<Convex>(shape).polytope;
+      double best = std::numeric_limits<double>::infinity();
+      for (const Vec3& v : poly.vertices) {
+        const double z = R.row(2).dot(v);
+        if (z < best) {
+          best = z;
+          p_S = v;
+        }
+      }
+      break;
+    }
+  }
+  SignedDistance d;
+  d.p_Wa = X_WS * p_S - Vec3(0, 0, extra);
+  d.p_Wb = Vec3(d.p_Wa.x(), d.p_Wa.y(), 0.0);
+  d.distance = d.p_Wa.z();
+  d.normal_W = Vec3(0, 0, -1);
+  return d;
+}
+
+}  // namespace baustelle::komo

@@ -1,0 +1,140 @@
+#pragma once
+// The immutable geometric scene of one subgoal, shared read-only by every KOMO problem and bound
+// built for it: the two robots (models, base poses, tool frames), the design's parts at part
+// scale with their stock and target poses, which parts are already placed, which parts the
+// subgoal moves (the active parts), and a static collision world (placed parts, stocked parts
+// that the subgoal does not move, the crane's fixed mast) with a bounding-volume hierarchy over
+// it. The ground (z = 0) is handled analytically (groundDistance).
+//
+// Frames: W world (z up, ground z = 0), B a robot's root, H a robot's tool (holder) frame, P a
+// part frame (the design's; geometry is scaled about the part's volume centroid), S a shape frame.
+
+#include <array>
+#include <memory>
+#include <span>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "design/design.hpp"
+#include "geometry/distance.hpp"
+#include "geometry/shape.hpp"
+#include "robot/model.hpp"
+#include "site/layout.hpp"
+
+namespace baustelle::komo {
+
+/// The two robots of the team. Index into Scene::robots.
+enum Robot : int { kCrane = 0, kMobile = 1 };
+inline constexpr int kNumRobots = 2;
+/// "crane" or "mobile".
+const char* robotName(int robot);
+
+/// Options of makeScene.
+struct SceneOptions {
+  /// Scale of the parts about their volume centroid (DESIGN.md 1, --part-scale).
+  double part_scale = 0.8;
+  std::string crane_tool = "crane_hook";       ///< crane frame that holds parts (H)
+  std::string mobile_tool = "mobile_gripper";  ///< mobile robot frame that holds parts (H)
+  /// Robot collision bodies that touch the ground by design (never checked against it): the
+  /// mobile base and its telescopic mast (see data/robots/mobile.urdf).
+  std::vector<std::string> ground_contact_bodies = {"mobile_base/base", "mobile_mast/mast"};
+};
+
+/// One robot instance in the scene.
+struct RobotInstance {
+  std::shared_ptr<const RobotModel> model;  ///< with the site's joint limits
+  Pose X_WB = Pose::Identity();             ///< root pose
+  int tool_frame = -1;                      ///< H, the frame parts are attached to
+  /// The link carrying the tool's collision shape (the tool frame or its nearest ancestor with
+  /// bodies through fixed joints), and that shape's pose in H (constant).
+  int tool_link = -1;
+  int tool_body = -1;
+  Pose X_HS_tool = Pose::Identity();
+  /// Bodies that move with q (not on the root link), and per body of the model whether it is the
+  /// tool body and whether it touches the ground by design.
+  std::vector<int> moving_bodies;
+  std::vector<char> is_tool_body;
+  std::vector<char> ground_contact;
+};
+
+/// A fixed collision object of the static world.
+struct StaticObject {
+  Shape shape;
+  Pose X_WS = Pose::Identity();
+  Aabb box;        ///< world box of the shape
+  int part = -1;   ///< design index for parts, -1 otherwise (robot bodies)
+  int robot = -1;  ///< owner robot of a fixed robot body (never checked against its own robot)
+  std::string name;
+};
+
+/// A bounding-volume hierarchy over fixed boxes (median split), for box-overlap queries.
+class StaticBvh {
+ public:
+  StaticBvh() = default;
+  explicit StaticBvh(std::span<const Aabb> boxes);
+  /// Appends to out the indices of the boxes overlapping query (out is not cleared; it does not
+  /// allocate once its capacity suffices).
+  void query(const Aabb& query, std::vector<int>& out) const;
+  int size() const { return static_cast<int>(items_.size()); }
+
+ private:
+  struct Node {
+    Aabb box;
+    int left = -1, right = -1;  ///< children, or -1 for a leaf
+    int first = 0, count = 0;   ///< leaf items [first, first + count) of items_
+  };
+  int build(std::vector<int>& items, int first, int count, std::span<const Aabb> boxes);
+  std::vector<Node> nodes_;
+  std::vector<int> items_;
+  std::vector<Aabb> boxes_;
+};
+
+/// The scene of one subgoal (see the file comment). Build with makeScene; read-only afterwards.
+struct Scene {
+  std::array<RobotInstance, kNumRobots> robots;
+  const Design* design = nullptr;  ///< not owned; must outlive the scene
+  double part_scale = 0.8;
+  std::vector<Shape> part_shape;      ///< per part: scaled geometry in P (Convex)
+  std::vector<Vec3> p_PCentroid;      ///< per part: volume centroid in P
+  std::vector<Pose> X_WP_stock;       ///< per part: stock pose (site layout)
+  std::vector<Pose> X_WP_target;      ///< per part: target pose (design)
+  std::vector<char> placed;           ///< per part: placed before the subgoal
+  std::vector<int> active_parts;      ///< parts the subgoal moves (not in the static world)
+  std::vector<StaticObject> statics;  ///< the static world (see the file comment)
+  StaticBvh bvh;                      ///< over statics[i].box
+  Aabb mobile_area;                   ///< world box the mobile robot's base may reach
+  CraneReach crane_reach;             ///< for the crane's analytic inverse kinematics
+
+  int numParts() const { return static_cast<int>(part_shape.size()); }
+  const RobotModel& model(int robot) const { return *robots[robot].model; }
+  /// Polytope of part i's scaled geometry (in P).
+  const ConvexPolytope& polytope(int part) const;
+};
+
+/// Builds the scene: robots with the layout's base poses and limits (the mobile robot's base x, y
+/// narrowed to the site), parts scaled by options.part_scale, `placed` parts at their targets and
+/// every other part not in `active` at its stock pose in the static world. Throws
+/// std::invalid_argument for a bad part index, a part both placed and active, or a missing tool
+/// frame.
+Scene makeScene(const Design& design, const RobotModel& crane, const RobotModel& mobile,
+                const SiteLayout& layout, std::span<const int> placed, std::span<const int> active,
+                const SceneOptions& options = {});
+
+/// The start of a subgoal: both robots' configurations at slice 0.
+struct StartState {
+  Eigen::VectorXd q_crane;
+  Eigen::VectorXd q_mobile;
+  const Eigen::VectorXd& q(int robot) const { return robot == kCrane ? q_crane : q_mobile; }
+};
+
+/// The site layout's start configurations.
+StartState siteStartState(const SiteLayout& layout);
+
+/// Signed distance of a shape at X_WS to the ground half-space z <= 0, exact: distance = height
+/// of the shape's lowest point (negative below ground), p_Wa that point, p_Wb its projection on
+/// z = 0, normal_W = -z (from the shape to the ground).
+SignedDistance groundDistance(const Shape& shape, const Pose& X_WS);
+
+}  // namespace baustelle::komo

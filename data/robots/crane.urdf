@@ -18,8 +18,10 @@
   capsule fixed to the hook block, running upward from the block's top with the length of the
   longest cable (block at its lowest, 1.0 m, up to the trolley's underside, 15.45 m). Below the
   trolley it is therefore exact for every hoist value; when the hook is raised, the surplus sticks
-  out above the jib (z > 15.45 m), where nothing but the crane's own jib and trolley can be. The
-  collision layer must skip cable-vs-jib and cable-vs-trolley (and cable-vs-hook-block, adjacent).
+  out above the jib (z > 15.45 m), where nothing but the crane's own jib and trolley can be, so
+  cable-vs-jib and cable-vs-trolley are disabled below (<disable_collisions>, SRDF syntax; links
+  joined directly or through shapeless frames, like cable and hook block, are never checked). The
+  mast stands on the ground: <disable_ground_collision>.
 
   <capsule radius length> is a Baustelle extension (as in SDFormat): length is the distance
   between the two sphere centres along the capsule's z axis.
@@ -159,4 +161,8 @@
     <origin xyz="0 0 -0.3"/>
   </joint>
   <link name="crane_hook"/>
+
+  <disable_collisions link1="crane_cable" link2="crane_jib" reason="cable surplus above the jib"/>
+  <disable_collisions link1="crane_cable" link2="crane_trolley" reason="the cable hangs from it"/>
+  <disable_ground_collision link="crane_base"/>
 </robot>

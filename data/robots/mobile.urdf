@@ -20,8 +20,8 @@
   Mast trick: the lift is a telescopic mast, whose length URDF cannot make follow q3. The mast is
   one capsule fixed to the moving pivot, reaching 6.5 m (the full lift range) down from it. Above
   the ground it is exact for every lift value; the surplus below z = 0 lies under the base, so it
-  can meet only the ground and the base box: the collision layer must skip mast-vs-ground (like
-  base-vs-ground, which touch by design) and mast-vs-base.
+  can meet only the ground and the base box: mast and base may touch the ground
+  (<disable_ground_collision>); mast and base are adjacent and never checked against each other.
 
   <capsule radius length> is a Baustelle extension (as in SDFormat): length is the distance
   between the two sphere centres along the capsule's z axis.
@@ -130,4 +130,7 @@
     <origin xyz="0.3 0 0"/>
   </joint>
   <link name="mobile_gripper"/>
+
+  <disable_ground_collision link="mobile_base"/>
+  <disable_ground_collision link="mobile_mast"/>
 </robot>

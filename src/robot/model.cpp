@@ -1,5 +1,6 @@
 #include "robot/model.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -53,6 +54,44 @@ bool RobotModel::withinLimits(const Eigen::Ref<const Eigen::VectorXd>& q, double
     if (!std::isfinite(q[i]) || q[i] < q_lower[i] - tol || q[i] > q_upper[i] + tol) return false;
   }
   return true;
+}
+
+bool linksAdjacent(const RobotModel& model, int a, int b) {
+  if (a == b) return false;
+  std::vector<bool> has_shapes(model.links.size(), false);
+  for (const CollisionBody& body : model.bodies) has_shapes[body.link] = true;
+  // Links are in depth-first order, so an ancestor has the smaller index: stepping the larger of
+  // the two up walks both paths to the common ancestor, visiting every link between a and b.
+  int x = a, y = b;
+  while (x != y) {
+    int& moved = x > y ? x : y;
+    moved = model.links[moved].parent;
+    if (moved < 0) return false;  // two trees: impossible for a loaded model
+    if (moved != a && moved != b && has_shapes[moved]) return false;
+  }
+  return true;
+}
+
+std::vector<std::pair<int, int>> selfCollisionPairs(const RobotModel& model) {
+  std::vector<std::pair<int, int>> pairs;
+  const int n = static_cast<int>(model.bodies.size());
+  for (int i = 0; i < n; ++i) {
+    for (int j = i + 1; j < n; ++j) {
+      const int a = std::min(model.bodies[i].link, model.bodies[j].link);
+      const int b = std::max(model.bodies[i].link, model.bodies[j].link);
+      if (a == b || linksAdjacent(model, a, b)) continue;
+      if (std::find(model.disabled_link_pairs.begin(), model.disabled_link_pairs.end(),
+                    std::make_pair(a, b)) != model.disabled_link_pairs.end()) {
+        continue;
+      }
+      pairs.emplace_back(i, j);
+    }
+  }
+  return pairs;
+}
+
+bool groundContactAllowed(const RobotModel& model, int link) {
+  return std::binary_search(model.ground_links.begin(), model.ground_links.end(), link);
 }
 
 RobotModel withJointLimits(const RobotModel& model, const Eigen::Ref<const Eigen::VectorXd>& lower,

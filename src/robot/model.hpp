@@ -14,6 +14,7 @@
 #include <limits>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include <Eigen/Core>
@@ -77,6 +78,12 @@ struct RobotModel {
   Eigen::VectorXd q_lower;            ///< per q entry; -inf for continuous joints
   Eigen::VectorXd q_upper;            ///< per q entry; +inf for continuous joints
   Eigen::VectorXd velocity_limit;     ///< per q entry, rad/s or m/s
+  /// Link pairs (a < b) whose shapes are never checked against each other, from the URDF's
+  /// <disable_collisions link1=".." link2=".."/> (SRDF syntax), e.g. the crane's cable and jib.
+  std::vector<std::pair<int, int>> disabled_link_pairs;
+  /// Links whose shapes may touch or cross the ground plane z = 0, from the URDF's
+  /// <disable_ground_collision link=".."/>, e.g. a base standing on it. Ascending.
+  std::vector<int> ground_links;
 
   int numLinks() const { return static_cast<int>(links.size()); }
   /// Index of the frame (link) with this name, or -1.
@@ -90,6 +97,18 @@ struct RobotModel {
   /// True when q has nq entries, all finite and within [q_lower - tol, q_upper + tol].
   bool withinLimits(const Eigen::Ref<const Eigen::VectorXd>& q, double tol = 0) const;
 };
+
+/// True when no other link with collision shapes lies on the tree path between links a and b
+/// (a parent and its child, or two links joined only through shapeless frames). Such neighbours
+/// overlap at their joint by construction and are not checked for self-collision.
+bool linksAdjacent(const RobotModel& model, int a, int b);
+
+/// The pairs (i < j) of collision bodies to check for self-collision: on different links that are
+/// neither adjacent (linksAdjacent) nor disabled (RobotModel::disabled_link_pairs).
+std::vector<std::pair<int, int>> selfCollisionPairs(const RobotModel& model);
+
+/// True when the shapes of link may touch the ground (RobotModel::ground_links).
+bool groundContactAllowed(const RobotModel& model, int link);
 
 /// A copy of model with the limits of q narrowed to [lower, upper] (e.g. the base x, y of a mobile
 /// robot restricted to the site of one design). Each new interval must lie inside the model's own

@@ -1,5 +1,6 @@
 #include "robot/urdf.hpp"
 
+#include <algorithm>
 #include <cassert>
 #include <cerrno>
 #include <cmath>
@@ -36,8 +37,10 @@ struct CapsuleXml {
 struct UrdfXml {
   std::vector<std::string> link_names;  // document order
   std::map<std::string, int> link_line;
-  std::vector<JointXml> joints;                                // document order
-  std::map<std::pair<std::string, int>, CapsuleXml> capsules;  // (link, collision index)
+  std::vector<JointXml> joints;                                     // document order
+  std::map<std::pair<std::string, int>, CapsuleXml> capsules;       // (link, collision index)
+  std::vector<std::pair<std::string, std::string>> disabled_pairs;  // <disable_collisions>
+  std::vector<std::string> ground_links;                            // <disable_ground_collision>
   std::string rewritten;  // the document as urdfdom should see it
 };
 
@@ -162,6 +165,25 @@ UrdfXml readUrdfXml(const std::string& xml, const std::string& file) {
     rewriteCapsules(link, name, file, out);
   }
   if (out.link_names.empty()) throw InputError(file, "<robot>", "the robot has no <link>");
+  // Collision exclusions (SRDF's element, accepted in the URDF; urdfdom ignores both).
+  const auto knownLink = [&](TiXmlElement* element, const char* attribute) {
+    const char* link = element->Attribute(attribute);
+    const std::string where = fmt::format("<{}> (line {})", element->Value(), element->Row());
+    if (link == nullptr)
+      throw InputError(file, where, fmt::format("missing attribute '{}'", attribute));
+    if (!out.link_line.count(link)) {
+      throw InputError(file, where, fmt::format("link '{}' is not defined", link));
+    }
+    return std::string(link);
+  };
+  for (TiXmlElement* e = robot->FirstChildElement("disable_collisions"); e != nullptr;
+       e = e->NextSiblingElement("disable_collisions")) {
+    out.disabled_pairs.emplace_back(knownLink(e, "link1"), knownLink(e, "link2"));
+  }
+  for (TiXmlElement* e = robot->FirstChildElement("disable_ground_collision"); e != nullptr;
+       e = e->NextSiblingElement("disable_ground_collision")) {
+    out.ground_links.push_back(knownLink(e, "link"));
+  }
 
   std::map<std::string, int> joint_line;
   std::map<std::string, std::string> parent_joint_of;  // child link -> joint name
@@ -439,6 +461,20 @@ RobotModel buildModel(const UrdfXml& xml, const urdf::ModelInterface& urdf_model
     }
   }
   assert(link_index.size() == xml.link_names.size() && "readUrdfXml checks connectivity");
+
+  for (const auto& [first, second] : xml.disabled_pairs) {
+    const int a = link_index.at(first), b = link_index.at(second);
+    if (a != b) model.disabled_link_pairs.emplace_back(std::min(a, b), std::max(a, b));
+  }
+  std::sort(model.disabled_link_pairs.begin(), model.disabled_link_pairs.end());
+  model.disabled_link_pairs.erase(
+      std::unique(model.disabled_link_pairs.begin(), model.disabled_link_pairs.end()),
+      model.disabled_link_pairs.end());
+  for (const std::string& link : xml.ground_links)
+    model.ground_links.push_back(link_index.at(link));
+  std::sort(model.ground_links.begin(), model.ground_links.end());
+  model.ground_links.erase(std::unique(model.ground_links.begin(), model.ground_links.end()),
+                           model.ground_links.end());
 
   model.q_lower.resize(model.nq);
   model.q_upper.resize(model.nq);

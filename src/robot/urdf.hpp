@@ -7,8 +7,10 @@
 // convex hull of its vertices times its scale; the filename is absolute, relative to the URDF's
 // folder, or file://) and the extension <capsule radius="r" length="l"/> (as in SDFormat: l is the
 // distance between the sphere centres, along z). <visual> and <inertial> are ignored (a <capsule>
-// in a <visual> is accepted). Not supported (InputError): floating and planar joints, <mimic>,
-// package:// mesh paths, a link with two parents, links not connected to the single root.
+// in a <visual> is accepted). Collision exclusions: <disable_collisions link1=".." link2=".."/>
+// (SRDF syntax) and <disable_ground_collision link=".."/> as children of <robot>. Not supported
+// (InputError): floating and planar joints, <mimic>, package:// mesh paths, a link with two
+// parents, links not connected to the single root.
 //
 // Every problem throws baustelle::InputError (design/error.hpp) with the file, the element
 // (e.g. "joint 'crane_slew' (line 31)") and the problem.

@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include "geometry/distance.hpp"
 #include "robot/data.hpp"
 #include "robot/jacobian.hpp"
 #include "robot/kinematics.hpp"
@@ -248,6 +249,43 @@ TEST(Kinematics, JacobianIntoABlockOfAStackedMatrix) {
   EXPECT_EQ(stacked.block(1, 6, 6, 6), alone);
   EXPECT_EQ(stacked.leftCols(6), Eigen::MatrixXd::Constant(8, 6, 7.0));
   EXPECT_EQ(stacked.row(0).rightCols(6), Eigen::RowVectorXd::Constant(6, 7.0));
+}
+
+// Smallest signed distance over the self-collision pairs at q (geometry's GJK/EPA).
+double minSelfDistance(const RobotModel& model, RobotData& data, const Eigen::VectorXd& q,
+                       const std::vector<std::pair<int, int>>& pairs, std::string* worst) {
+  forwardKinematics(model, data, q);
+  computeCollisionPoses(model, data);
+  double least = std::numeric_limits<double>::infinity();
+  for (const auto& [i, j] : pairs) {
+    const double d =
+        signedDistance(model.bodies[i].shape, data.X_WS[i], model.bodies[j].shape, data.X_WS[j])
+            .distance;
+    if (d < least) {
+      least = d;
+      *worst = model.bodies[i].name + " vs " + model.bodies[j].name;
+    }
+  }
+  return least;
+}
+
+// The shipped geometry does not collide with itself anywhere in the crane's range, nor for the
+// mobile robot with the arm pivot above 0.5 m (lower, a steep arm may touch the base: that is a
+// real self-collision for the planner to avoid).
+TEST(Kinematics, ShippedRobotsFreeOfSelfCollision) {
+  std::mt19937_64 rng(21);
+  for (const char* name : {"crane", "mobile"}) {
+    const RobotModel model = loadUrdf(robotPath(name));
+    RobotData data(model);
+    const auto pairs = selfCollisionPairs(model);
+    ASSERT_FALSE(pairs.empty());
+    for (int k = 0; k < 200; ++k) {
+      Eigen::VectorXd q = randomConfiguration(model, rng);
+      if (model.name == "mobile") q[3] = std::max(q[3], 0.5);
+      std::string worst;
+      EXPECT_GT(minSelfDistance(model, data, q, pairs, &worst), 0.01) << name << ": " << worst;
+    }
+  }
 }
 
 TEST(Kinematics, HotPathDoesNotAllocate) {

@@ -43,6 +43,16 @@ TEST(Urdf, ShippedCrane) {
                                       "crane_hook_block/hook_block", "crane_cable/cable",
                                       "crane_hook_body/hook"}));
   EXPECT_STREQ(shapeKind(crane.bodies[4].shape), "capsule");
+  // Self-collision pairs: all but the adjacent links (hook block and hook are joined through the
+  // shapeless swivel and gimbal) and the two disabled cable pairs.
+  EXPECT_EQ(selfCollisionPairs(crane),
+            (std::vector<std::pair<int, int>>{
+                {0, 2}, {0, 3}, {0, 4}, {0, 5}, {1, 3}, {1, 5}, {2, 5}, {4, 5}}));
+  EXPECT_TRUE(linksAdjacent(crane, crane.frameIndex("crane_hook_block"),
+                            crane.frameIndex("crane_hook_body")));
+  EXPECT_FALSE(
+      linksAdjacent(crane, crane.frameIndex("crane_cable"), crane.frameIndex("crane_hook_body")));
+  EXPECT_EQ(crane.ground_links, std::vector<int>{crane.frameIndex("crane_base")});
 }
 
 TEST(Urdf, ShippedMobile) {
@@ -60,6 +70,10 @@ TEST(Urdf, ShippedMobile) {
   EXPECT_EQ(mobile.bodies[1].name, "mobile_mast/mast");
   EXPECT_STREQ(shapeKind(mobile.bodies[1].shape), "capsule");
   EXPECT_EQ(mobile.source, robotPath("mobile"));
+  EXPECT_EQ(selfCollisionPairs(mobile), (std::vector<std::pair<int, int>>{{0, 2}, {0, 3}, {1, 3}}));
+  EXPECT_TRUE(groundContactAllowed(mobile, mobile.frameIndex("mobile_base")));
+  EXPECT_TRUE(groundContactAllowed(mobile, mobile.frameIndex("mobile_mast")));
+  EXPECT_FALSE(groundContactAllowed(mobile, mobile.frameIndex("mobile_arm")));
 }
 
 const char* kHeader = "<?xml version=\"1.0\"?>\n";
@@ -173,6 +187,13 @@ TEST(Urdf, MalformedDocumentsNameTheirProblem) {
        "<robot name=\"r\"><link name=\"a\"><collision><geometry><mesh "
        "filename=\"package://x/m.stl\"/></geometry></collision></link></robot>",
        "link 'a'", "package:// paths are not supported"},
+      {"exclusion of an unknown link",
+       "<robot name=\"r\"><link name=\"a\"/><disable_collisions link1=\"a\" link2=\"z\"/>"
+       "</robot>",
+       "<disable_collisions> (line 1)", "link 'z' is not defined"},
+      {"ground exclusion without link",
+       "<robot name=\"r\"><link name=\"a\"/><disable_ground_collision/></robot>",
+       "<disable_ground_collision>", "missing attribute 'link'"},
       // urdfdom's own checks come through with its message.
       {"bad origin", oneJointRobot(kParentChild + kLimit + "<origin xyz=\"1 2\"/>"), "",
        "urdfdom: Parser found 2 elements but 3 expected"},

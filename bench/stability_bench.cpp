@@ -34,7 +34,7 @@ void setCounters(benchmark::State& st, const StabilityModel& model, int n,
   st.counters["objective"] = r.objective;
 }
 
-// Cold: build the LP and solve it with the dual simplex from the slack basis.
+// Cold: build the LP and solve it (default: barrier from 600 rows = 100 free parts, else dual).
 void BM_EquilibriumCold(benchmark::State& st) {
   const StabilityModel& model = domeModel();
   const int n = static_cast<int>(st.range(0));
@@ -48,12 +48,35 @@ void BM_EquilibriumCold(benchmark::State& st) {
 }
 BENCHMARK(BM_EquilibriumCold)->Arg(50)->Arg(200)->Arg(376)->Unit(benchmark::kMillisecond);
 
+// Cold with the dual simplex from the slack basis at every size (what a warm chain starts from).
+void BM_EquilibriumColdDualSimplex(benchmark::State& st) {
+  const StabilityModel& model = domeModel();
+  const int n = static_cast<int>(st.range(0));
+  const std::vector<int> parts = testing::firstParts(n);
+  EquilibriumOptions o;
+  o.barrier_min_rows = 1 << 30;
+  EquilibriumResult r;
+  for (auto _ : st) {
+    r = checkEquilibrium(model, parts, {}, o);
+    benchmark::DoNotOptimize(r.objective);
+  }
+  setCounters(st, model, n, r);
+}
+BENCHMARK(BM_EquilibriumColdDualSimplex)
+    ->Arg(50)
+    ->Arg(200)
+    ->Arg(376)
+    ->Unit(benchmark::kMillisecond)
+    ->Iterations(1);
+
 // Warm: state N-1 solved; add part N-1 (free) and continue the primal simplex.
 void BM_EquilibriumWarmAddOne(benchmark::State& st) {
   const StabilityModel& model = domeModel();
   const int n = static_cast<int>(st.range(0));
   const std::vector<int> parts = testing::firstParts(n);
-  EquilibriumSolver solver(model);
+  EquilibriumOptions simplex;  // the checkpoint needs a vertex basis: dual simplex, not barrier
+  simplex.barrier_min_rows = 1 << 30;
+  EquilibriumSolver solver(model, simplex);
   solver.solve(std::span(parts).first(n - 1));
   solver.saveCheckpoint();
   EquilibriumResult r;
@@ -74,7 +97,9 @@ void BM_EquilibriumWarmPlaceRelease(benchmark::State& st) {
   const int n = static_cast<int>(st.range(0));
   const std::vector<int> parts = testing::firstParts(n);
   const std::vector<int> held{n - 1};
-  EquilibriumSolver solver(model);
+  EquilibriumOptions simplex;  // the checkpoint needs a vertex basis: dual simplex, not barrier
+  simplex.barrier_min_rows = 1 << 30;
+  EquilibriumSolver solver(model, simplex);
   solver.solve(std::span(parts).first(n - 1));
   solver.saveCheckpoint();
   EquilibriumResult r;

@@ -323,7 +323,7 @@ struct EquilibriumSolver::Impl {
 
   // Whether the new state only adds parts and releases fixed ones.
   bool canExtend(const std::vector<char>& in, const std::vector<char>& fx) const {
-    if (!clp || !solved_once) return false;
+    if (!clp || !solved_once || !has_basis) return false;  // an interior point has no basis
     for (int i : state) {
       if (!in[i]) return false;
       if (!fixed[i] && fx[i]) return false;
@@ -562,10 +562,6 @@ EquilibriumResult EquilibriumSolver::solve(std::span<const int> parts, std::span
   im.checkState(parts, fixed, in, fx);
   const bool warm = options_.warm_start && im.canExtend(in, fx);
   if (warm) {
-    if (!im.has_basis) {  // last solve was an interior point: get a vertex basis first
-      im.clp->primal(1);
-      im.has_basis = true;
-    }
     im.extend(parts, fx);
     im.clp->primal();
   } else {

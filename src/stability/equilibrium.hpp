@@ -71,11 +71,12 @@ struct EquilibriumOptions {
   double tolerance = 1e-6;
   /// EquilibriumSolver only: reuse the previous LP and basis when parts are added/released.
   bool warm_start = true;
-  /// Cold solves of LPs with at least this many rows use CLP's barrier (interior point, no
-  /// crossover; a vertex basis is made on demand before the next warm start), smaller ones the
-  /// dual simplex from the slack basis. The barrier scales far better (376-part dome: 0.45 s vs
-  /// 3.7 s) but its optimal props are the centre of the optimal face, not a vertex: when several
-  /// parts could equally be propped, all of them are named.
+  /// Cold solves of LPs with at least this many rows use CLP's barrier (interior point without
+  /// crossover), smaller ones the dual simplex from the slack basis. The barrier scales far
+  /// better (376-part dome: 0.5 s vs 3.7 s CPU) but leaves no vertex basis, so the state after
+  /// it is solved cold again (crossover would cost 1.5 s); and its optimal props are the centre
+  /// of the optimal face: when several parts could equally be propped, all are named. Chains
+  /// that start small (a plan's states, the planner's growing U) stay on the warm simplex.
   int barrier_min_rows = 600;
 };
 
@@ -165,8 +166,8 @@ struct EquilibriumResult {
 /// Solves a sequence of states, reusing the CLP model and basis when the next state only adds
 /// parts or releases fixed parts (a part placed while held, then let go): the new rows and
 /// columns are appended, the new parts' props made basic (a primal feasible basis) and the
-/// primal simplex continues from there. Any other change rebuilds the LP (dual simplex from the
-/// slack basis). Not thread-safe; one per thread.
+/// primal simplex continues from there. Any other change, or a previous solve by the barrier,
+/// rebuilds the LP (see EquilibriumOptions::barrier_min_rows). Not thread-safe; one per thread.
 class EquilibriumSolver {
  public:
   EquilibriumSolver(const StabilityModel& model, EquilibriumOptions options = {});

@@ -243,8 +243,8 @@ TEST(Equilibrium, BoltTensionCapacityHoldsATippingPost) {
 // ---- Warm starts give the cold answers
 class WarmStart : public ::testing::TestWithParam<int> {};
 
-// Param: barrier_min_rows; 0 makes the first (cold) solve an interior point, so the first warm
-// start has to make a vertex basis first.
+// Param: barrier_min_rows; with 0 every cold solve is an interior point, after which the next
+// state is solved cold again (no basis).
 TEST_P(WarmStart, AlongASequenceMatchColdSolves) {
   EquilibriumOptions o;
   o.mu = 0.7;
@@ -273,7 +273,7 @@ TEST_P(WarmStart, AlongASequenceMatchColdSolves) {
       warm += w.warm_started ? 1 : 0;
     }
   }
-  EXPECT_EQ(warm, 2 * (count - 3));
+  EXPECT_EQ(warm, GetParam() > 0 ? 2 * (count - 3) : 0);
   // Removing a part is not an extension: a cold rebuild.
   state.pop_back();
   EXPECT_FALSE(solver.solve(state).warm_started);

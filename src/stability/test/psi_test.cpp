@@ -1,5 +1,7 @@
 #include "stability/psi.hpp"
 
+#include "stability/bound.hpp"
+
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -210,6 +212,36 @@ TEST(PsiStatics, CacheReturnsTheSameValueForAnyOrderOfW) {
   const std::vector<int> u2{0, 1, 2};
   EXPECT_DOUBLE_EQ(psiStatics(model, cached, u2, w1), psiStatics(model, plain, u2, w1));
   EXPECT_EQ(plain.cacheHits(), 0);
+}
+
+TEST(StabilityBound, DispatchesToTheConfiguredPsi) {
+  const Design d = testing::trilithon();
+  const StabilityModel model = makeStabilityModel(d);
+  PsiWorkspace ws(model);
+  const std::vector<int> u{0, 1}, w{2};
+  for (const char* name : {"none", "neighbors", "statics", "equilibrium"}) {
+    const std::optional<PsiKind> kind = parsePsiKind(name);
+    ASSERT_TRUE(kind.has_value()) << name;
+    EXPECT_EQ(toString(*kind), name);
+    StabilityBound bound(model, *kind);
+    const double psi = bound.evaluate(u, w);
+    switch (*kind) {
+      case PsiKind::kNone:
+        EXPECT_EQ(psi, 0.0);
+        break;
+      case PsiKind::kNeighbors:
+        EXPECT_DOUBLE_EQ(psi, -2.0);
+        break;
+      case PsiKind::kStatics:
+        EXPECT_DOUBLE_EQ(psi, psiStatics(model, ws, u, w));
+        break;
+      case PsiKind::kEquilibrium:
+        EXPECT_EQ(psi, 0.0);  // the trilithon stands
+        break;
+    }
+  }
+  EXPECT_EQ(parsePsiKind("neighbours"), PsiKind::kNeighbors);
+  EXPECT_FALSE(parsePsiKind("torques").has_value());
 }
 
 TEST(StabilityModel, OrientsInterfacesAndComputesMassProperties) {

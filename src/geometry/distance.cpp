@@ -19,37 +19,42 @@
 
 namespace baustelle {
 
-Vec3 ConvexCore::support(const Vec3& d) const {
-  switch (kind) {
-    case Kind::kPoint:
+namespace {
+// Inlined into GJK's loop; ConvexCore::support is the out-of-line entry point.
+inline Vec3 coreSupport(const ConvexCore& c, const Vec3& d) {
+  switch (c.kind) {
+    case ConvexCore::Kind::kPoint:
       return Vec3::Zero();
-    case Kind::kSegment:
-      return Vec3(0, 0, d.z() >= 0 ? half.z() : -half.z());
-    case Kind::kBox:
-      return Vec3(d.x() >= 0 ? half.x() : -half.x(), d.y() >= 0 ? half.y() : -half.y(),
-                  d.z() >= 0 ? half.z() : -half.z());
-    case Kind::kCylinder: {
+    case ConvexCore::Kind::kSegment:
+      return Vec3(0, 0, d.z() >= 0 ? c.half.z() : -c.half.z());
+    case ConvexCore::Kind::kBox:
+      return Vec3(d.x() >= 0 ? c.half.x() : -c.half.x(), d.y() >= 0 ? c.half.y() : -c.half.y(),
+                  d.z() >= 0 ? c.half.z() : -c.half.z());
+    case ConvexCore::Kind::kCylinder: {
       const double s = std::sqrt(d.x() * d.x() + d.y() * d.y());
-      const double z = d.z() >= 0 ? half.z() : -half.z();
-      if (s > 0) return Vec3(half.x() * d.x() / s, half.x() * d.y() / s, z);
+      const double z = d.z() >= 0 ? c.half.z() : -c.half.z();
+      if (s > 0) return Vec3(c.half.x() * d.x() / s, c.half.x() * d.y() / s, z);
       return Vec3(0, 0, z);
     }
-    case Kind::kPolytope: {
-      assert(num_vertices > 0);
+    case ConvexCore::Kind::kPolytope: {
+      assert(c.num_vertices > 0);
       int best = 0;
-      double best_dot = vertices[0].dot(d);
-      for (int i = 1; i < num_vertices; ++i) {
-        const double p = vertices[i].dot(d);
+      double best_dot = c.vertices[0].dot(d);
+      for (int i = 1; i < c.num_vertices; ++i) {
+        const double p = c.vertices[i].dot(d);
         if (p > best_dot) {
           best_dot = p;
           best = i;
         }
       }
-      return vertices[best];
+      return c.vertices[best];
     }
   }
   return Vec3::Zero();
 }
+}  // namespace
+
+Vec3 ConvexCore::support(const Vec3& d) const { return coreSupport(*this, d); }
 
 ConvexCore convexCore(const Shape& shape) {
   ConvexCore core;
@@ -109,8 +114,8 @@ struct PairSupport {
   Vec3 p_AB;
 
   void operator()(const Vec3& d, Vec3& w, Vec3& pa, Vec3& pb) const {
-    pa = a.support(-d);
-    pb = R_AB * b.support(R_AB.transpose() * d) + p_AB;
+    pa = coreSupport(a, -d);
+    pb = R_AB * coreSupport(b, R_AB.transpose() * d) + p_AB;
     w = pb - pa;
   }
 };
@@ -121,34 +126,27 @@ struct Simplex {
   int n = 0;
 };
 
-/// Keeps the vertices with positive weight (at least one), renormalised.
+/// Keeps, in place, the first m vertices with positive weight (at least one), renormalised.
 void compact(Simplex& s, const double* lam, int m) {
-  Simplex t;
   double sum = 0;
   for (int i = 0; i < m; ++i) sum += std::max(lam[i], 0.0);
+  int k = 0;
   for (int i = 0; i < m; ++i) {
     if (lam[i] > 0) {
-      t.w[t.n] = s.w[i];
-      t.a[t.n] = s.a[i];
-      t.b[t.n] = s.b[i];
-      t.lambda[t.n] = lam[i] / sum;
-      ++t.n;
+      if (k != i) {
+        s.w[k] = s.w[i];
+        s.a[k] = s.a[i];
+        s.b[k] = s.b[i];
+      }
+      s.lambda[k] = lam[i] / sum;
+      ++k;
     }
   }
-  if (t.n == 0) {  // all weights underflowed: keep the first point
-    t.w[0] = s.w[0];
-    t.a[0] = s.a[0];
-    t.b[0] = s.b[0];
-    t.lambda[0] = 1;
-    t.n = 1;
+  if (k == 0) {  // all weights underflowed: keep the first point
+    s.lambda[0] = 1;
+    k = 1;
   }
-  s = t;
-}
-
-Vec3 combination(const Simplex& s) {
-  Vec3 v = Vec3::Zero();
-  for (int i = 0; i < s.n; ++i) v += s.lambda[i] * s.w[i];
-  return v;
+  s.n = k;
 }
 
 /// Barycentric weights of the point of segment ab closest to the query point q.
@@ -225,36 +223,29 @@ void closestOnTriangle(const Vec3& a, const Vec3& b, const Vec3& c, const Vec3& 
   lam[2] = std::max(vc, 0.0) / sum;
 }
 
-/// Replaces s by the sub-simplex supporting its point closest to the origin and returns that
-/// point; returns false (leaving s a tetrahedron) when the origin lies inside s.
-bool reduceSimplex(Simplex& s, Vec3& v) {
+/// Weights (lam, zero for dropped vertices) of the point of s closest to the origin, and that
+/// point v; false when the origin lies inside the tetrahedron s. s is left untouched.
+bool closestWeights(const Simplex& s, double lam[4], Vec3& v) {
   switch (s.n) {
     case 1:
-      s.lambda[0] = 1;
+      lam[0] = 1;
       v = s.w[0];
       return true;
-    case 2: {
-      double lam[2];
+    case 2:
       closestOnSegment(s.w[0], s.w[1], Vec3::Zero(), lam);
-      compact(s, lam, 2);
-      v = combination(s);
+      v = lam[0] * s.w[0] + lam[1] * s.w[1];
       return true;
-    }
-    case 3: {
-      double lam[3];
+    case 3:
       closestOnTriangle(s.w[0], s.w[1], s.w[2], Vec3::Zero(), lam);
-      compact(s, lam, 3);
-      v = combination(s);
+      v = lam[0] * s.w[0] + lam[1] * s.w[1] + lam[2] * s.w[2];
       return true;
-    }
     default: {
       static constexpr int kFaces[4][4] = {{0, 1, 2, 3}, {0, 3, 1, 2}, {0, 2, 3, 1}, {1, 3, 2, 0}};
       const Vec3 e1 = s.w[1] - s.w[0], e2 = s.w[2] - s.w[0], e3 = s.w[3] - s.w[0];
       const double vol = e1.cross(e2).dot(e3);
-      const double lengths = e1.norm() * e2.norm() * e3.norm();
-      const bool flat = !(std::abs(vol) > 1e-12 * lengths);
+      const double lengths2 = e1.squaredNorm() * e2.squaredNorm() * e3.squaredNorm();
+      const bool flat = !(vol * vol > 1e-24 * lengths2);
       double best = std::numeric_limits<double>::infinity();
-      double best_lam[4] = {0, 0, 0, 0};
       bool outside = false;
       for (const auto& f : kFaces) {
         const Vec3& p = s.w[f[0]];
@@ -263,23 +254,17 @@ bool reduceSimplex(Simplex& s, Vec3& v) {
         const double side_opposite = n.dot(s.w[f[3]] - p);
         if (!flat && !(side_origin * side_opposite < 0)) continue;
         outside = true;
-        double lam[3];
-        closestOnTriangle(s.w[f[0]], s.w[f[1]], s.w[f[2]], Vec3::Zero(), lam);
-        const Vec3 q = lam[0] * s.w[f[0]] + lam[1] * s.w[f[1]] + lam[2] * s.w[f[2]];
+        double l[3];
+        closestOnTriangle(s.w[f[0]], s.w[f[1]], s.w[f[2]], Vec3::Zero(), l);
+        const Vec3 q = l[0] * s.w[f[0]] + l[1] * s.w[f[1]] + l[2] * s.w[f[2]];
         const double dist = q.squaredNorm();
         if (dist < best) {
           best = dist;
-          best_lam[f[0]] = lam[0], best_lam[f[1]] = lam[1], best_lam[f[2]] = lam[2];
-          best_lam[f[3]] = 0;
+          lam[f[0]] = l[0], lam[f[1]] = l[1], lam[f[2]] = l[2], lam[f[3]] = 0;
+          v = q;
         }
       }
-      if (!outside) {
-        v = Vec3::Zero();
-        return false;
-      }
-      compact(s, best_lam, 4);
-      v = combination(s);
-      return true;
+      return outside;
     }
   }
 }
@@ -295,39 +280,58 @@ GjkStatus gjk(const PairSupport& support, Simplex& s, Vec3& v, double& scale, do
   support(d, s.w[0], s.a[0], s.b[0]);
   s.lambda[0] = 1;
   v = s.w[0];
-  scale = std::max(s.w[0].norm(), std::numeric_limits<double>::min());
+  // Squared tests throughout: no square root in the loop.
+  double scale2 = std::max(s.w[0].squaredNorm(), std::numeric_limits<double>::min());
+  const bool has_cutoff = cutoff < std::numeric_limits<double>::infinity();
+  const double cutoff2 = cutoff * cutoff;
   bool lower_bound_positive = false;
+  GjkStatus status = GjkStatus::kSeparated;
   for (int iter = 0; iter < kMaxGjkIterations; ++iter) {
     const double vv = v.squaredNorm();
-    const double touch = kTouchTolerance * scale;
-    if (vv <= touch * touch) return GjkStatus::kTouchingOrOverlapping;
+    if (vv <= kTouchTolerance * kTouchTolerance * scale2) {
+      status = GjkStatus::kTouchingOrOverlapping;
+      break;
+    }
     Vec3 w, pa, pb;
     support(-v, w, pa, pb);
-    scale = std::max(scale, w.norm());
-    const double vw = v.dot(w);
-    const double norm_v = std::sqrt(vv);
-    if (vw > cutoff * norm_v) return GjkStatus::kBeyondCutoff;  // vw / |v| bounds from below
-    const double gap = vv - vw;  // |v| times the distance's upper minus lower bound
-    if (gap <= kGjkRelativeGap * vv || gap <= kGjkAbsoluteGap * scale * norm_v) {
-      return GjkStatus::kSeparated;
+    scale2 = std::max(scale2, w.squaredNorm());
+    const double vw = v.dot(w);  // vw / |v| bounds the distance from below
+    if (has_cutoff &&
+        (cutoff >= 0 ? vw > 0 && vw * vw > cutoff2 * vv : vw >= 0 || vw * vw < cutoff2 * vv)) {
+      status = GjkStatus::kBeyondCutoff;
+      break;
     }
-    const Simplex previous = s;
+    const double gap = vv - vw;  // |v| times the distance's upper minus lower bound
+    if (gap <= kGjkRelativeGap * vv ||
+        gap * gap <= kGjkAbsoluteGap * kGjkAbsoluteGap * scale2 * vv) {
+      break;  // separated, converged
+    }
     s.w[s.n] = w;
     s.a[s.n] = pa;
     s.b[s.n] = pb;
     ++s.n;
+    double lam[4];
     Vec3 v_new;
-    if (!reduceSimplex(s, v_new)) return GjkStatus::kTouchingOrOverlapping;
+    if (!closestWeights(s, lam, v_new)) {
+      status = GjkStatus::kTouchingOrOverlapping;
+      break;
+    }
     if (!(v_new.squaredNorm() < vv)) {
       // No progress: rounding has the last word. Separated only if w's plane certifies it
       // (positive lower bound); otherwise the pair is within rounding of contact, so EPA decides.
-      s = previous;
-      return v.dot(w) > 0 ? GjkStatus::kSeparated : GjkStatus::kTouchingOrOverlapping;
+      --s.n;
+      if (!(vw > 0)) status = GjkStatus::kTouchingOrOverlapping;
+      break;
     }
-    lower_bound_positive = v.dot(w) > 0;
+    lower_bound_positive = vw > 0;
+    compact(s, lam, s.n);
     v = v_new;
+    if (iter + 1 == kMaxGjkIterations && !lower_bound_positive) {
+      status = GjkStatus::kTouchingOrOverlapping;
+    }
   }
-  return lower_bound_positive ? GjkStatus::kSeparated : GjkStatus::kTouchingOrOverlapping;
+  scale = std::sqrt(scale2);
+  return status;
 }
 
 /// Grows s (whose hull contains the origin up to tolerance) into a non-degenerate tetrahedron.
@@ -460,7 +464,7 @@ int Epa::newFace(int i, int j, int k) {
     const double lateral = (lam[0] * w_[i] + lam[1] * w_[j] + lam[2] * w_[k] - p).norm();
     if (lateral > kEpaTolerance * scale_) {
       face.outside = true;
-      face.rank = std::hypot(face.d, lateral);
+      face.rank = std::sqrt(face.d * face.d + lateral * lateral);
     }
   }
   face.pass = 0;
@@ -612,6 +616,13 @@ bool Epa::run(const Simplex& s, double& depth, Vec3& n_out, Vec3& pa_out, Vec3& 
   return true;
 }
 
+// Out of line: the polytope's buffers (~30 KB) stay off the stack frame of the GJK-only path.
+[[gnu::noinline]] bool runEpa(const PairSupport& support, double scale, const Simplex& s,
+                              double& depth, Vec3& n, Vec3& pa, Vec3& pb) {
+  Epa epa(support, scale);
+  return epa.run(s, depth, n, pa, pb);
+}
+
 /// Closest points of segments p1q1 and p2q2 (Ericson 5.1.9); either may be a point.
 void closestSegmentSegment(const Vec3& p1, const Vec3& q1, const Vec3& p2, const Vec3& q2, Vec3& c1,
                            Vec3& c2) {
@@ -706,10 +717,9 @@ bool signedDistanceBelow(const ConvexCore& a, const Pose& X_Wa, const ConvexCore
       n = v / core_distance;
       done = true;
     } else if (Simplex t = s; encloseOrigin(support, t, scale)) {
-      Epa epa(support, scale);
       double depth;
       Vec3 n_cso;
-      if (epa.run(t, depth, n_cso, pa, pb)) {
+      if (runEpa(support, scale, t, depth, n_cso, pa, pb)) {
         core_distance = -depth;
         n = -n_cso;
         done = true;

@@ -1,9 +1,14 @@
-// Stability bound and equilibrium LP timings on a synthetic shell: a dome of horizontal courses
-// with staggered joints (about 3 interfaces per part, like the BUGA pavilion's ~1000 interfaces
-// for 376 parts). State N = the first N parts, course by course. (Switch to the pavilion
-// generator once it lands.)
+// Stability bound and equilibrium LP timings: a synthetic shell (a dome of horizontal courses
+// with staggered joints, about 3 interfaces per part; state N = the first N parts, course by
+// course) and the generated BUGA-like pavilion (376 parts, 1077 interfaces).
 
 #include <benchmark/benchmark.h>
+
+#include <algorithm>
+#include <map>
+#include <string>
+
+#include "design/generate.hpp"
 
 #include "stability/equilibrium.hpp"
 #include "stability/psi.hpp"
@@ -160,6 +165,83 @@ void BM_PsiNeighbors(benchmark::State& st) {
   st.counters["parts"] = n;
 }
 BENCHMARK(BM_PsiNeighbors)->Arg(376)->Unit(benchmark::kMicrosecond);
+
+// ---- The BUGA-like pavilion (design module generator), parts in bottom-up order by height.
+// With dry contact no state of it stands (a foot cassette alone tips: its centre of mass lies
+// outside its ground polygon); with 10 kN bolts the full shell stands.
+
+const StabilityModel& pavilionModel() {
+  static const StabilityModel model = makeStabilityModel(generateDesign("buga"));
+  return model;
+}
+
+std::vector<int> bottomUp(const StabilityModel& model) {
+  std::vector<int> order = testing::firstParts(model.size());
+  std::stable_sort(order.begin(), order.end(), [&](int a, int b) {
+    return model.parts[a].com_W.z() < model.parts[b].com_W.z();
+  });
+  return order;
+}
+
+EquilibriumOptions bolted(double tension) {
+  EquilibriumOptions o;
+  o.bolt_tension = tension;
+  o.ground_bolt_tension = tension;
+  return o;
+}
+
+// The whole pavilion, cold (barrier). Arg: bolt tension in kN (0 = dry).
+void BM_PavilionCold(benchmark::State& st) {
+  const StabilityModel& model = pavilionModel();
+  const std::vector<int> order = bottomUp(model);
+  const EquilibriumOptions o = bolted(1e3 * static_cast<double>(st.range(0)));
+  EquilibriumResult r;
+  for (auto _ : st) {
+    r = checkEquilibrium(model, order, {}, o);
+    benchmark::DoNotOptimize(r.objective);
+  }
+  setCounters(st, model, model.size(), r);
+  st.counters["interfaces"] = static_cast<double>(model.interfaces.size());
+}
+BENCHMARK(BM_PavilionCold)->Arg(0)->Arg(10)->Unit(benchmark::kMillisecond);
+
+// Every prefix state of the bottom-up order, warm-started, 10 kN bolts: the verifier's job.
+// Counters: ms of the warm solve that adds part 50, 200 and 376.
+void BM_PavilionSequenceWarm(benchmark::State& st) {
+  const StabilityModel& model = pavilionModel();
+  const std::vector<int> order = bottomUp(model);
+  const EquilibriumOptions o = bolted(1e4);
+  int not_standing = 0;
+  long iterations = 0;
+  std::map<int, double> step_ms;
+  for (auto _ : st) {
+    EquilibriumSolver solver(model, o);
+    not_standing = 0;
+    iterations = 0;
+    for (int j = 1; j <= model.size(); ++j) {
+      const EquilibriumResult r = solver.solve(std::span(order).first(j));
+      not_standing += !r.stands;
+      iterations += r.iterations;
+      if (j == 50 || j == 200 || j == model.size()) step_ms[j] = 1e3 * r.seconds;
+    }
+  }
+  st.counters["states"] = model.size();
+  st.counters["states_not_standing"] = not_standing;
+  st.counters["iters"] = static_cast<double>(iterations);
+  for (const auto& [j, ms] : step_ms) st.counters["warm_ms_at_" + std::to_string(j)] = ms;
+}
+BENCHMARK(BM_PavilionSequenceWarm)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+void BM_PavilionPsiStatics(benchmark::State& st) {
+  const StabilityModel& model = pavilionModel();
+  const std::vector<int> order = bottomUp(model);
+  PsiWorkspace ws(model);
+  ws.setCacheEnabled(false);
+  const auto u = std::span(order).first(order.size() - 3);
+  const auto w = std::span(order).last(3);
+  for (auto _ : st) benchmark::DoNotOptimize(psiStatics(model, ws, u, w));
+}
+BENCHMARK(BM_PavilionPsiStatics)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace baustelle

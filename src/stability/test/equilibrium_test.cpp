@@ -164,6 +164,13 @@ TEST(Equilibrium, VoussoirArchStandsAboveTheMinimumThickness) {
     const StabilityModel model = makeStabilityModel(d);
     EXPECT_EQ(standsChecked(model, firstParts(n), {}, o), ratio > 0.1075) << "t/R " << ratio;
   }
+  // With 41 voussoirs hinges can form almost anywhere, so the discrete minimum (0.1073 by
+  // bisection; 0.1055 for 17, 0.1015 for 9) lies just below the continuous 0.1075.
+  for (double ratio : {0.1085, 0.1060}) {
+    const Design d = testing::voussoirArch(41, R, ratio * R);
+    const StabilityModel model = makeStabilityModel(d);
+    EXPECT_EQ(standsChecked(model, firstParts(41), {}, o), ratio > 0.1075) << "t/R " << ratio;
+  }
 }
 
 TEST(Equilibrium, ArchMissingItsKeystoneFallsAndNamesTheVoussoirs) {

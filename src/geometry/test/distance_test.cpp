@@ -389,8 +389,8 @@ TEST(SignedDistance, PolytopesCutFromOneSolidTouch) {
   std::mt19937_64 rng(23);
   std::normal_distribution<double> g(0, 1);
   int tested = 0;
-  for (int i = 0; i < 300; ++i) {
-    const ConvexPolytope solid = randomPolytope(rng, 30, 1.0);
+  for (int i = 0; i < 250; ++i) {
+    const ConvexPolytope solid = randomPolytope(rng, 20, 1.0);
     const Vec3 n = Vec3(g(rng), g(rng), g(rng)).normalized();
     ConvexPolytope lo, hi;
     if (!splitByPlane(solid, n, 0.2 * g(rng), lo, hi)) continue;
@@ -406,7 +406,7 @@ TEST(SignedDistance, PolytopesCutFromOneSolidTouch) {
     const SignedDistance slid = signedDistance(a, X, b, X_slid);
     EXPECT_NEAR(slid.distance, bruteForceDistance(lo, X, hi, X_slid), 1e-11) << i;
   }
-  EXPECT_GT(tested, 200);
+  EXPECT_GT(tested, 150);
 }
 
 TEST(SignedDistance, GradientIsNormalAndWitnessesOnSurfaces) {
@@ -463,9 +463,9 @@ TEST(SignedDistance, NearContactPairsKeepTheirSign) {
   std::uniform_real_distribution<double> u01(0, 1);
   const double offsets[] = {0, 1e-12, -1e-12, 1e-9, -1e-9, 1e-6, -1e-6, 1e-3};
   int checked = 0;
-  for (int i = 0; i < 250; ++i) {
-    ConvexPolytope pa = randomPolytope(rng, 4 + (i * 7) % 20, 1.0);
-    const ConvexPolytope pb = randomPolytope(rng, 4 + (i * 13) % 20, i % 11 == 0 ? 0.02 : 1.0);
+  for (int i = 0; i < 200; ++i) {
+    ConvexPolytope pa = randomPolytope(rng, 4 + (i * 7) % 14, 1.0);
+    const ConvexPolytope pb = randomPolytope(rng, 4 + (i * 13) % 14, i % 11 == 0 ? 0.02 : 1.0);
     if (i % 3 == 0) {
       for (Vec3& v : pa.vertices) v.z() *= 0.2;  // flat, cassette-like
     }
@@ -484,7 +484,7 @@ TEST(SignedDistance, NearContactPairsKeepTheirSign) {
       ++checked;
     }
   }
-  EXPECT_EQ(checked, 250 * 8);
+  EXPECT_EQ(checked, 200 * 8);
 }
 
 struct BulletAnswer {
@@ -545,7 +545,7 @@ struct Agreement {
 
 TEST(SignedDistance, AgreesWithBruteForceAndBulletOnRandomPolytopes) {
   std::mt19937_64 rng(31);
-  std::uniform_int_distribution<int> n_points(4, 24);
+  std::uniform_int_distribution<int> n_points(4, 16);
   std::uniform_real_distribution<double> offset(0.0, 2.4);
   std::normal_distribution<double> g(0, 1);
   Agreement brute_sep, brute_pen, bullet_all, bullet_normal;

@@ -21,5 +21,6 @@ int runGuarded(const std::function<int()>& body);
 
 /// Each group adds its subcommands; the callback stores the exit code in *exit_code.
 void addDesignCommands(CLI::App& app, int* exit_code);
+void addStabilityCommand(CLI::App& app, int* exit_code);
 
 }  // namespace baustelle::cli

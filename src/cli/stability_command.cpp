@@ -1,0 +1,138 @@
+// `baustelle stability`: does a construction state (or every prefix of an order) stand?
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cli/command.hpp"
+#include "design/error.hpp"
+#include "design/io.hpp"
+#include "stability/report.hpp"
+
+namespace baustelle::cli {
+
+namespace {
+
+// Part indices from ids separated by commas or whitespace; `where` names the source for errors.
+std::vector<int> partIndices(const Design& design, const std::string& text, const std::string& file,
+                             const std::string& where) {
+  std::vector<int> indices;
+  std::string id;
+  std::istringstream in(text);
+  std::vector<bool> seen(design.size(), false);
+  while (in >> id) {
+    std::stringstream split(id);
+    std::string piece;
+    while (std::getline(split, piece, ',')) {
+      if (piece.empty()) continue;
+      const int i = design.indexOf(piece);
+      if (i < 0)
+        throw InputError(file, where,
+                         fmt::format("no part with id \"{}\" in {}", piece, design.name));
+      if (seen[i]) throw InputError(file, where, fmt::format("part \"{}\" is listed twice", piece));
+      seen[i] = true;
+      indices.push_back(i);
+    }
+  }
+  return indices;
+}
+
+// An order file: a JSON array of ids, a JSON object with "order", or plain text ids.
+std::vector<int> readOrder(const Design& design, const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw InputError(path, "", "cannot read the file");
+  std::stringstream buffer;
+  buffer << in.rdbuf();
+  const std::string text = buffer.str();
+  const auto first = text.find_first_not_of(" \t\r\n");
+  if (first != std::string::npos && (text[first] == '[' || text[first] == '{')) {
+    nlohmann::json doc;
+    try {
+      doc = nlohmann::json::parse(text);
+    } catch (const nlohmann::json::parse_error& e) {
+      throw InputError(path, fmt::format("byte {}", e.byte), "not valid JSON");
+    }
+    const nlohmann::json& ids = doc.is_object() ? doc.value("order", nlohmann::json()) : doc;
+    if (!ids.is_array()) throw InputError(path, "/order", "expected an array of part ids");
+    std::string joined;
+    for (const auto& id : ids) {
+      if (!id.is_string()) throw InputError(path, "/order", "part ids must be strings");
+      joined += id.get<std::string>() + " ";
+    }
+    return partIndices(design, joined, path, "/order");
+  }
+  return partIndices(design, text, path, "");
+}
+
+}  // namespace
+
+void addStabilityCommand(CLI::App& app, int* exit_code) {
+  auto* cmd = app.add_subcommand(
+      "stability",
+      "rigid-block equilibrium of a construction state, or of every prefix of an assembly order.\n"
+      "Exit code 0: every state stands; 1: some state does not stand; 2: bad input");
+  auto file = std::make_shared<std::string>();
+  auto placed = std::make_shared<std::string>();
+  auto order = std::make_shared<std::string>();
+  auto options = std::make_shared<EquilibriumOptions>();
+  auto json = std::make_shared<bool>(false);
+  cmd->add_option("design", *file, "design file")->required();
+  auto* placed_opt = cmd->add_option(
+      "--placed", *placed, "the state: comma-separated part ids (default: the whole design)");
+  cmd->add_option(
+         "--order", *order,
+         "check every prefix of this order (JSON array of ids, {\"order\": [...]}, or ids in text)")
+      ->excludes(placed_opt);
+  cmd->add_option("--mu", options->mu, "friction coefficient")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--bolt-tension", options->bolt_tension,
+                  "N: tension capacity of every part-part interface (0: dry contact)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--ground-bolt-tension", options->ground_bolt_tension,
+                  "N: tension capacity of every ground interface")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--lateral", options->lateral_fraction,
+                  "horizontal load as a fraction of each part's weight (safety margin)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--json", *json,
+                "print the report as JSON (format baustelle-stability, version 1)");
+  cmd->callback([=] {
+    *exit_code = runGuarded([&] {
+      const Design design = loadDesign(*file);
+      const StabilityModel model = makeStabilityModel(design);
+      std::vector<StateReport> reports;
+      if (!order->empty()) {
+        reports = reportSequence(model, readOrder(design, *order), *options);
+      } else {
+        std::vector<int> parts;
+        if (placed->empty()) {
+          for (int i = 0; i < design.size(); ++i) parts.push_back(i);
+        } else {
+          parts = partIndices(design, *placed, "--placed", "");
+        }
+        validate(*options, static_cast<int>(design.interfaces.size()));
+        EquilibriumSolver solver(model, *options);
+        PsiWorkspace ws(model);
+        reports.push_back(reportState(model, solver, ws, parts));
+      }
+      if (*json) {
+        nlohmann::json doc = toJson(model, reports, *options);
+        doc["format"] = "baustelle-stability";
+        doc["version"] = 1;
+        doc["design"] = design.name;
+        std::printf("%s\n", doc.dump(2).c_str());
+      } else {
+        for (const StateReport& r : reports) std::printf("%s\n", toText(model, r).c_str());
+      }
+      return allStand(reports) ? kOk : kNo;
+    });
+  });
+}
+
+}  // namespace baustelle::cli

@@ -44,6 +44,13 @@ Pose poseOf(const Vec3& p, const Mat3& R) {
   return X;
 }
 
+/// How far below its origin a shape at X (translation ignored) reaches, in metres.
+double groundLowestOffset(const ConvexCore& core, const Pose& X) {
+  Pose R = X;
+  R.translation().setZero();
+  return -groundDistance(core, R, 0.0).distance;
+}
+
 // Two cassettes side by side, the second tilted by 0.05 rad, with the given gap between the
 // facing side faces (negative: overlapping).
 std::pair<Pose, Pose> cassettePair(double gap) {
@@ -113,6 +120,27 @@ void BM_SignedDistanceCassettesBullet(benchmark::State& state) {
   state.SetLabel("d=" + std::to_string(d) + " m");
 }
 BENCHMARK(BM_SignedDistanceCassettesBullet)->Arg(200)->Arg(1)->Arg(-10)->ArgName("gap_mm");
+
+// A tilted robot link whose lowest point is 5 cm above the plane of a cassette's top face
+// (its closest point may lie off the face): 0 sphere, 1 box, 2 capsule, 3 cylinder.
+void BM_SignedDistanceLinkCassette(benchmark::State& state) {
+  const Shape links[] = {Sphere{0.15}, Box{Vec3(0.2, 0.3, 0.8)}, Capsule{0.1, 0.8},
+                         Cylinder{0.1, 0.8}};
+  const Shape& link = links[state.range(0)];
+  const ConvexCore a = convexCore(link), b = convexCore(Shape{Convex{cassette()}});
+  // Tilted link whose lowest point is 5 cm above the cassette (top face at z = 0.175).
+  Pose X_link =
+      poseOf(Vec3::Zero(), Eigen::AngleAxisd(0.4, Vec3(1, 0.5, 0).normalized()).toRotationMatrix());
+  X_link.translation() = Vec3(0.1, -0.2, 0.175 + 0.05 + groundLowestOffset(a, X_link));
+  double d = 0;
+  for (auto _ : state) {
+    d = signedDistance(a, X_link, b, Pose::Identity()).distance;
+    benchmark::DoNotOptimize(&d);
+    benchmark::ClobberMemory();
+  }
+  state.SetLabel(std::string(shapeKind(link)) + " d=" + std::to_string(d) + " m");
+}
+BENCHMARK(BM_SignedDistanceLinkCassette)->DenseRange(0, 3)->ArgName("link");
 
 // --- Robot-like set against a dome of cassettes -------------------------------------------
 
@@ -215,7 +243,7 @@ void BM_RobotVsDome(benchmark::State& state) {
   RobotSet robot = robotSet(dome, placed, state.range(1) / 1000.0);
   CollisionWorkspace ws;
   std::vector<CollisionPair> pairs;
-  const CollisionQueryOptions options{.margin = 0.1};
+  const CollisionQueryOptions options{.margin = state.range(2) / 1000.0};
   for (auto _ : state) {
     collisionPairs(scene, robot.moving, robot.allowed, options, ws, pairs);
     benchmark::DoNotOptimize(pairs.data());
@@ -223,13 +251,15 @@ void BM_RobotVsDome(benchmark::State& state) {
   state.counters["pairs"] = static_cast<double>(pairs.size());
   state.counters["shapes"] = static_cast<double>(robot.moving.size());
 }
-// The last row: the held part 1 mm off its slot, within the margin of all its neighbours.
+// The last rows: the held part 1 mm off its slot; then with a 0.5 m margin, which brings in
+// every neighbour of the held part and more of the shell near the manipulator.
 BENCHMARK(BM_RobotVsDome)
-    ->Args({50, 150})
-    ->Args({200, 150})
-    ->Args({376, 500})
-    ->Args({200, 1})
-    ->ArgNames({"placed", "hover_mm"})
+    ->Args({50, 150, 100})
+    ->Args({200, 150, 100})
+    ->Args({376, 500, 100})
+    ->Args({200, 1, 100})
+    ->Args({200, 1, 500})
+    ->ArgNames({"placed", "hover_mm", "margin_mm"})
     ->Unit(benchmark::kMicrosecond);
 
 // Broadphase alone: candidate (moving, static) pairs whose boxes overlap within the margin.

@@ -95,12 +95,10 @@ bool solveOnce(KomoProblem& problem, const Eigen::VectorXd& x, const BoundOption
   out.violation = out.last.maxViolation;
   out.solution = extractSolution(problem, out.last.x);
   out.rechecked = false;
-  if (!out.last.feasible) {
-    const double tol = options.solver_kind == SolverKind::kIpopt
-                           ? options.ipopt.constraintTolerance
-                           : options.solver.constraintTolerance;
+  if (!(out.last.maxViolation <= options.accept_violation)) {
     out.reason = fmt::format("NLP {} with violation {:.4g}: {}", toString(out.last.status),
-                             out.last.maxViolation, worstViolations(problem, out.last.x, tol));
+                             out.last.maxViolation,
+                             worstViolations(problem, out.last.x, options.accept_violation));
     return false;
   }
   if (options.recheck) {

@@ -53,6 +53,10 @@ struct BoundOptions {
   double t_max_full = 5.0;
   bool restarts = true;  ///< stochastic restarts for P_pose and P_seq
   int max_restarts = 1000;
+  /// A solve counts as feasible when its max constraint violation is at most this (m, rad),
+  /// whatever the solver's status: the solvers aim at their own, tighter tolerance and may stall
+  /// just above it; the re-check (1 mm, 0.1 degree) then has the last word.
+  double accept_violation = 5e-4;
   /// Re-check every NLP solution independently; a failed re-check counts as a failed solve
   /// (so restarts continue) and the verdict is infeasible with the re-check's reason.
   bool recheck = true;

@@ -1,7 +1,9 @@
 #include "komo/initialisation.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <map>
 #include <numbers>
 #include <stdexcept>
 
@@ -198,16 +200,47 @@ MobileGraspChoice chooseMobileGrasp(const Scene& scene, int part, const Eigen::V
     const Vec3 d_W = -(X_t.linear() * n_P);  // gripper x axis pushes into the face
     const double yaw = std::atan2(d_W.y(), d_W.x());
     const double pitch = std::asin(std::clamp(d_W.z(), -1.0, 1.0));
+    // Roll the gripper's long side (y) along the face's longest edge, so the tip sits on the face.
+    const Mat3 R_level = scene.robots[kMobile].X_WB.linear() * rotZ(yaw) * rotY(-pitch);
+    const std::vector<int>& face = poly.faces[f];
+    Vec3 edge = Vec3::UnitX();
+    double longest = -1;
+    for (std::size_t i = 0; i < face.size(); ++i) {
+      const Vec3 e =
+          X_t.linear() * (poly.vertices[face[(i + 1) % face.size()]] - poly.vertices[face[i]]);
+      if (e.norm() > longest) {
+        longest = e.norm();
+        edge = e;
+      }
+    }
+    double roll = std::atan2(edge.dot(R_level.col(2)), edge.dot(R_level.col(1)));
+    if (roll > kPi / 2) roll -= kPi;
+    if (roll < -kPi / 2) roll += kPi;
     Pose X_WG = Pose::Identity();
-    X_WG.linear() = scene.robots[kMobile].X_WB.linear() * rotZ(yaw) * rotY(-pitch) * c.R_BG0;
+    X_WG.linear() = R_level * Eigen::AngleAxisd(roll, Vec3::UnitX()).toRotationMatrix() * c.R_BG0;
     X_WG.translation() = X_t * faceCentroid(poly, f);
     Eigen::VectorXd q;
-    const bool exact = mobileConfigurationFor(scene, X_WG, q_ref, q);
-    double score = 0.0;
+    mobileConfigurationFor(scene, X_WG, q_ref, q);
+    // The reached orientation may differ from the wanted one where a joint limit clamps it.
+    Pose X_reached = toolPose(scene, kMobile, q);
+    double score = 3.0 * rotationAngle(X_reached.linear(), X_WG.linear());
+    // Move the gripper along its axis until its shape just touches the part (d = 0): where the
+    // tip overhangs the face or is tilted, the part's neighbouring faces slope into it.
+    const RobotInstance& robot = scene.robots[kMobile];
+    const Shape& tool = m.bodies[robot.tool_body].shape;
+    Pose X_want = X_reached;
+    X_want.translation() = X_WG.translation();
+    bool exact = false;
+    for (int it = 0; it < 8; ++it) {
+      exact = mobileConfigurationFor(scene, X_want, q, q);
+      X_reached = toolPose(scene, kMobile, q);
+      const double d =
+          signedDistance(tool, X_reached * robot.X_HS_tool, scene.part_shape[part], X_t).distance;
+      if (std::abs(d) < 1e-9 && exact) break;
+      X_want.translation() += d * X_want.linear().col(0);
+    }
     // Reachability: how far the clamped configuration's tool is from the wanted pose.
-    const Pose X_reached = toolPose(scene, kMobile, q);
-    score += 10.0 * (X_reached.translation() - X_WG.translation()).norm();
-    score += 3.0 * rotationAngle(X_reached.linear(), X_WG.linear());
+    score += 10.0 * (X_reached.translation() - X_want.translation()).norm();
     // The same face at the handover (part lying as in the stock, up to yaw): the gripper's pitch
     // must be within limits there too, and the pivot low enough for the lift.
     const double pitch_ho = std::asin(std::clamp(-(R_s * n_P).z(), -1.0, 1.0));
@@ -327,47 +360,150 @@ Eigen::VectorXd initialiseSequence(KomoProblem& problem) {
   return x;
 }
 
+namespace {
+
+// Keyframes of one robot for P_full: slice -> configuration, and the profile of the segment that
+// ends at the keyframe (0 smooth step; -1 the crane's hoist moves last: descending onto a stocked
+// part; +1 the hoist moves first: lifting one off).
+struct Keyframe {
+  Eigen::VectorXd q;
+  int profile = 0;
+};
+using Keyframes = std::map<int, Keyframe>;
+
+void interpolateKeyframes(KomoProblem& full, int robot, const Keyframes& keys, int S,
+                          Eigen::VectorXd& x) {
+  const auto smooth = [](double u) {
+    u = std::clamp(u, 0.0, 1.0);
+    return u * u * (3.0 - 2.0 * u);
+  };
+  for (int t = 1; t <= S; ++t) {
+    auto hi = keys.lower_bound(t);
+    if (hi == keys.end()) {
+      full.setConfiguration(x, t, robot, std::prev(hi)->second.q);
+      continue;
+    }
+    if (hi->first == t || hi == keys.begin()) {
+      full.setConfiguration(x, t, robot, hi->second.q);
+      continue;
+    }
+    const auto lo = std::prev(hi);
+    const double u = static_cast<double>(t - lo->first) / (hi->first - lo->first);
+    const Eigen::VectorXd& a = lo->second.q;
+    const Eigen::VectorXd& b = hi->second.q;
+    Eigen::VectorXd q = a + smooth(u) * (b - a);
+    if (robot == kCrane && hi->second.profile != 0) {
+      const double early = smooth(2.0 * u), late = smooth(2.0 * u - 1.0);
+      for (int i = 0; i < q.size(); ++i) {
+        const bool hoist = i == 2;
+        const double s = (hoist == (hi->second.profile > 0)) ? early : late;
+        q[i] = a[i] + s * (b[i] - a[i]);
+      }
+    }
+    full.setConfiguration(x, t, robot, q);
+  }
+}
+
+// X_HP shifted back along the tool's approach axis (the pre-grasp / retreat grasp).
+Pose retracted(const Scene& scene, int robot, const Pose& X_HP, double distance) {
+  Pose X = X_HP;
+  X.translation() += distance * scene.robots[robot].approach_H;
+  return X;
+}
+
+Eigen::VectorXd toolConfigurationFor(const Scene& scene, int robot, const Pose& X_WH,
+                                     const Eigen::VectorXd& q_ref) {
+  if (robot == kCrane)
+    return craneConfigurationAt(scene, X_WH.translation(), yawOf(X_WH.linear()), q_ref);
+  Eigen::VectorXd q;
+  mobileConfigurationFor(scene, X_WH, q_ref, q);
+  return q;
+}
+
+}  // namespace
+
 Eigen::VectorXd initialiseFull(KomoProblem& full, const Solution& seq) {
   Eigen::VectorXd x = Eigen::VectorXd::Zero(full.dimension());
+  const Scene& scene = full.scene();
   const int n = full.options().slices_per_phase;
   const int S = full.numSlices() - 1;
   if (seq.kind != BoundKind::kSequence || static_cast<int>(seq.times.size()) * n != S + n ||
       seq.grasps.size() != static_cast<std::size_t>(full.numGrasps()))
     throw std::invalid_argument("komo: initialiseFull needs the P_seq solution of the skeleton");
-  const auto smooth = [](double u) {
-    u = std::clamp(u, 0.0, 1.0);
-    return u * u * (3.0 - 2.0 * u);
-  };
-  // The crane's hoist (joint 2) moves first when lifting a part off the stock and last when
-  // approaching one, so the interpolated hook rises and descends vertically near the stock.
-  std::vector<int> hoist_first(seq.skeleton.size() + 1, 0);
-  for (int k = 0; k < static_cast<int>(seq.skeleton.size()); ++k) {
-    if (seq.skeleton[k].kind == ActionKind::kPick) hoist_first[k + 1] = -1;  // phase k+1
-    if (seq.skeleton[k].kind == ActionKind::kLiftUp) hoist_first[k + 1] = 1;
-  }
-  for (int t = 1; t <= S; ++t) {
-    const int k = (t + n - 1) / n;  // phase 1..K
-    const int j = t - (k - 1) * n;  // 1..n within the phase
-    const double u = std::min(1.0, static_cast<double>(j) / (n - 1));
-    for (int r = 0; r < kNumRobots; ++r) {
-      const Eigen::VectorXd& a = seq.q[r][k - 1];
-      const Eigen::VectorXd& b = seq.q[r][k];
-      Eigen::VectorXd q = a + smooth(u) * (b - a);
-      if (r == kCrane && hoist_first[k] != 0) {
-        const double early = smooth(2.0 * u), late = smooth(2.0 * u - 1.0);
-        for (int i = 0; i < q.size(); ++i) {
-          const bool hoist = i == 2;
-          const double s = (hoist == (hoist_first[k] > 0)) ? early : late;
-          q[i] = a[i] + s * (b[i] - a[i]);
-        }
-      }
-      full.setConfiguration(x, t, r, q);
-    }
-  }
   for (int g = 0; g < full.numGrasps(); ++g) {
     full.setGraspNominal(g, seq.grasps[g].X_HP.linear());
     full.setGraspPose(x, g, seq.grasps[g].X_HP);
   }
+  const int K = static_cast<int>(seq.skeleton.size());
+  std::array<Keyframes, kNumRobots> keys;
+  for (int r = 0; r < kNumRobots; ++r)
+    for (int k = 0; k <= K; ++k) keys[r][k * n] = Keyframe{seq.q[r][k], 0};
+  // Zero velocity at the switches: the slice before a switch repeats it.
+  const auto hold = [&](int robot, int s) { keys[robot][s - 1] = Keyframe{keys[robot][s].q, 0}; };
+  for (int k = 0; k < K; ++k) {
+    const int s = (k + 1) * n;
+    switch (seq.skeleton[k].kind) {
+      case ActionKind::kPick:
+        hold(kCrane, s);
+        keys[kCrane][s - 1].profile = -1;
+        break;
+      case ActionKind::kLiftUp:
+        keys[kCrane][s].profile = 1;
+        break;
+      case ActionKind::kHandover:
+        hold(kCrane, s);
+        hold(kMobile, s);
+        break;
+      case ActionKind::kPlace:
+        hold(kMobile, s);
+        break;
+    }
+  }
+  const double delta = full.options().approach_distance;
+  const auto graspOf = [&](int part, int robot) {
+    for (const Solution::Grasp& g : seq.grasps)
+      if (g.part == part && g.robot == robot) return g.X_HP;
+    return Pose(Pose::Identity());
+  };
+  const auto heldPose = [&](int robot, int t, const Pose& X_HP) {
+    return toolPose(scene, robot, full.configuration(x, t, robot)) * X_HP;
+  };
+  // Pre-grasp and retreat poses (the problem's approach features), by inverse kinematics.
+  for (const PartSchedule& p : full.schedule()) {
+    if (delta <= 0) break;
+    const Pose X_crane = graspOf(p.part, kCrane), X_mobile = graspOf(p.part, kMobile);
+    const int e_pick = full.actionSlice(p.pick), e_ho = full.actionSlice(p.handover),
+              e_pl = full.actionSlice(p.place);
+    const int prev_pick = p.pick > 0 ? full.actionSlice(p.pick - 1) : 0;
+    if (e_pick - 2 > prev_pick) {
+      const Pose X_WH =
+          scene.X_WP_stock[p.part] * retracted(scene, kCrane, X_crane, delta).inverse();
+      keys[kCrane][e_pick - 2] =
+          Keyframe{toolConfigurationFor(scene, kCrane, X_WH, keys[kCrane][e_pick].q), -1};
+      keys[kCrane][e_pick - 1].profile = 0;
+    }
+    interpolateKeyframes(full, kCrane, keys[kCrane], S, x);
+    if (e_ho - 2 > full.actionSlice(p.handover - 1)) {
+      const Pose X_WG = heldPose(kCrane, e_ho - 2, X_crane) *
+                        retracted(scene, kMobile, X_mobile, delta).inverse();
+      keys[kMobile][e_ho - 2] =
+          Keyframe{toolConfigurationFor(scene, kMobile, X_WG, keys[kMobile][e_ho].q), 0};
+    }
+    if (e_pl + 1 <= S) {
+      const Pose X_WG =
+          scene.X_WP_target[p.part] * retracted(scene, kMobile, X_mobile, delta).inverse();
+      keys[kMobile][e_pl + 1] =
+          Keyframe{toolConfigurationFor(scene, kMobile, X_WG, keys[kMobile][e_pl].q), 0};
+    }
+    interpolateKeyframes(full, kMobile, keys[kMobile], S, x);
+    if (e_ho + 1 <= S) {
+      const Pose X_WH = heldPose(kMobile, e_ho + 1, X_mobile) *
+                        retracted(scene, kCrane, X_crane, delta).inverse();
+      keys[kCrane][e_ho + 1] =
+          Keyframe{toolConfigurationFor(scene, kCrane, X_WH, keys[kCrane][e_ho].q), 0};
+    }
+  }
+  for (int r = 0; r < kNumRobots; ++r) interpolateKeyframes(full, r, keys[r], S, x);
   return x;
 }
 

@@ -146,7 +146,7 @@ void KomoProblem::buildSlices() {
         const bool before = schedule_[i].place < k;
         const bool self = schedule_[i].place == k;
         s.mode[i] = before || self ? PartMode::kPlaced : PartMode::kStock;
-        if (self) s.tool_rule[i][kMobile] = 1;
+        if (self) s.tool_rule[i][kMobile] = 2;  // touch and fitPose put the gripper there
       }
       action_slice_[k] = static_cast<int>(slices_.size());
       grasp_of_action_[k] = static_cast<int>(grasps_.size());
@@ -186,18 +186,24 @@ void KomoProblem::buildSlices() {
       } else {
         s.mode[i] = PartMode::kPlaced;
       }
-      // Tool vs part: skipped while held (rigid), margin 0 at the slices where they touch (the
-      // switch, and in P_full the slice before it, which zero velocity makes equal), the normal
-      // margin otherwise.
+      // Tool vs part: skipped while held (rigid) and at the slices where the switch equalities
+      // already make them touch (the switch itself, and in P_full the slice before it, which
+      // zero velocity makes equal): a margin-0 hinge there would duplicate the touch equality
+      // with a kink at the solution. The normal margin otherwise (blended in between slices).
       auto& rule = s.tool_rule[i];
       const bool full = kind_ == BoundKind::kFull;
-      if (t >= e_pick && t < e_ho) rule[kCrane] = 2;
-      if ((full && t == e_pick - 1) || t == e_ho) rule[kCrane] = 1;
-      if (t >= e_ho && t < e_pl) rule[kMobile] = 2;
-      if ((full && t == e_ho - 1) || t == e_pl) rule[kMobile] = 1;
-      // The picked part may rest on the ground until it is lifted: margin 0 against it.
+      if ((t >= e_pick && t < e_ho) || (full && t == e_pick - 1) || t == e_ho) rule[kCrane] = 2;
+      if ((t >= e_ho && t < e_pl) || (full && t == e_ho - 1) || t == e_pl) rule[kMobile] = 2;
+      // At the approach and retreat poses the tool stands just off the part: margin 0.
+      if (full && options_.approach_distance > 0) {
+        if (t == e_pick - 2 || t == e_ho + 1) rule[kCrane] = 1;
+        if (t == e_ho - 2 || t == e_pl + 1) rule[kMobile] = 1;
+      }
+      // The picked part rests on the ground at the pick (skipped: the pick equality puts it
+      // there) and may touch it until it is lifted (margin 0).
       const int e_lift = p.lift >= 0 ? endOf(p.lift) : e_pick + 1;
-      if (t >= e_pick && t < e_lift) s.ground_skip[i] = 1;
+      if (t == e_pick) s.ground_skip[i] = 2;
+      if (t > e_pick && t < e_lift) s.ground_skip[i] = 1;
     }
     slices_.push_back(std::move(s));
   }
@@ -283,11 +289,38 @@ void KomoProblem::buildObjectives() {
     }
   };
   const auto touch = [&](int g) {
-    Objective& o =
-        add(Type::kTouch, Block::kEquality,
-            fmt::format("touch {} {}", robotName(grasps_[g].robot), partId(grasps_[g].part)), 1);
+    const std::string name =
+        fmt::format("touch {} {}", robotName(grasps_[g].robot), partId(grasps_[g].part));
+    if (grasps_[g].robot != kCrane) {
+      Objective& o = add(Type::kTouch, Block::kEquality, name, 1);
+      o.grasp = g;
+      addGraspCols(o, g);
+      return;
+    }
+    // The face pointing up in the stock: the hook lands on it.
+    const int part = grasps_[g].part;
+    const ConvexPolytope& poly = scene_.polytope(part);
+    const Mat3& R_s = scene_.X_WP_stock[part].linear();
+    int f = 0;
+    for (int k = 1; k < static_cast<int>(poly.faces.size()); ++k)
+      if ((R_s * faceNormal(poly, k)).z() > (R_s * faceNormal(poly, f)).z()) f = k;
+    Objective& o = add(Type::kTouchFace, Block::kEquality, name, 3);
     o.grasp = g;
+    o.face_n = faceNormal(poly, f);
+    o.face_c = faceCentroid(poly, f);
     addGraspCols(o, g);
+    const std::vector<int>& face = poly.faces[f];
+    const int ne = static_cast<int>(face.size());
+    Objective& in = add(Type::kTouchFaceInside, Block::kInequality, name + " inside", ne);
+    in.grasp = g;
+    in.face_n = o.face_n;
+    for (int k = 0; k < ne; ++k) {
+      const Vec3& a = poly.vertices[face[k]];
+      const Vec3 m = (poly.vertices[face[(k + 1) % ne]] - a).cross(in.face_n).normalized();
+      in.edge_m.push_back(m);
+      in.edge_b.push_back(m.dot(a) - options_.crane_face_inset);
+    }
+    addGraspCols(in, g);
   };
   const auto poseEquality = [&](std::string name, int t, int g_lhs, int g_rhs, const Pose& X_rhs) {
     Objective& o = add(Type::kPoseEquality, Block::kEquality, std::move(name), 6);
@@ -380,6 +413,30 @@ void KomoProblem::buildObjectives() {
       f.halfplanes = std::move(planes);
       addSliceCols(f, e_ho, kCrane);
       addGraspCols(f, p.crane_grasp);
+    }
+  }
+  if (kind_ == BoundKind::kFull && options_.approach_distance > 0) {
+    // Pre-grasp and retreat: FK(tool) shifted back along the approach axis, times X_HP, equals
+    // the part's pose from its current mode.
+    const auto approach = [&](const char* what, int t, int g, int g_rhs, const Pose& X_rhs) {
+      if (t < 1 || t > S) return;
+      const Vec3 offset = options_.approach_distance * scene_.robots[grasps_[g].robot].approach_H;
+      poseEquality(fmt::format("{} {} {} @{}", what, robotName(grasps_[g].robot),
+                               partId(grasps_[g].part), t),
+                   t, g, g_rhs, X_rhs);
+      objectives_.back().lhs.offset_H = offset;
+    };
+    for (const PartSchedule& p : schedule_) {
+      const int e_pick = action_slice_[p.pick], e_ho = action_slice_[p.handover],
+                e_pl = action_slice_[p.place];
+      const int prev_pick = p.pick > 0 ? action_slice_[p.pick - 1] : 0;
+      const int prev_ho = action_slice_[p.handover - 1];
+      if (e_pick - 2 > prev_pick)
+        approach("approach", e_pick - 2, p.crane_grasp, -1, scene_.X_WP_stock[p.part]);
+      if (e_ho - 2 > prev_ho)
+        approach("approach", e_ho - 2, p.mobile_grasp, p.crane_grasp, Pose::Identity());
+      approach("retreat", e_ho + 1, p.crane_grasp, p.mobile_grasp, Pose::Identity());
+      approach("retreat", e_pl + 1, p.mobile_grasp, -1, scene_.X_WP_target[p.part]);
     }
   }
   if (kind_ == BoundKind::kFull) {
@@ -493,7 +550,26 @@ void KomoProblem::finalise() {
       const RobotModel& m = scene_.model(r);
       bounds_.lower.segment(off, m.nq) = m.q_lower;
       bounds_.upper.segment(off, m.nq) = m.q_upper;
+      // Continuous joints: within one turn either way of the start (no motion needs more, and
+      // interior-point solvers need finite boxes).
+      for (int i = 0; i < m.nq; ++i)
+        if (!std::isfinite(m.q_lower[i]) || !std::isfinite(m.q_upper[i])) {
+          bounds_.lower[off + i] = std::max(m.q_lower[i], start_.q(r)[i] - 2 * M_PI);
+          bounds_.upper[off + i] = std::min(m.q_upper[i], start_.q(r)[i] + 2 * M_PI);
+        }
     }
+  // Grasps: the part within its own size of the holder, the rotation within half a turn of the
+  // nominal per axis.
+  for (int g = 0; g < numGrasps(); ++g) {
+    const ConvexPolytope& poly = scene_.polytope(grasps_[g].part);
+    double radius = 0;
+    for (const Vec3& v : poly.vertices) radius = std::max(radius, v.norm());
+    const int off = graspOffset(g);
+    bounds_.lower.segment<3>(off).setConstant(-(radius + 1.0));
+    bounds_.upper.segment<3>(off).setConstant(radius + 1.0);
+    bounds_.lower.segment<3>(off + 3).setConstant(-M_PI);
+    bounds_.upper.segment<3>(off + 3).setConstant(M_PI);
+  }
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -528,6 +604,14 @@ void KomoProblem::setGraspPose(Eigen::VectorXd& x, int g, const Pose& X_HP) cons
   const int off = graspOffset(g);
   x.segment<3>(off) = X_HP.translation();
   x.segment<3>(off + 3) = logSO3(grasps_[g].R0.transpose() * X_HP.linear());
+}
+
+void KomoProblem::fixGrasps(const Eigen::VectorXd& x) {
+  for (int g = 0; g < numGrasps(); ++g) {
+    const int off = graspOffset(g);
+    bounds_.lower.segment<6>(off) = x.segment<6>(off);
+    bounds_.upper.segment<6>(off) = x.segment<6>(off);
+  }
 }
 
 void KomoProblem::recentreGrasps(Eigen::VectorXd& x) {
@@ -588,12 +672,12 @@ void KomoProblem::computeKinematics(const Eigen::VectorXd& x) {
   }
 }
 
-Pose KomoProblem::graspWorldPose(int slice, int g, int sub) const {
+Pose KomoProblem::graspWorldPose(int slice, int g, int sub, const Vec3& offset_H) const {
   const int r = grasps_[g].robot;
   const Pose& X_WH = dataAt(r, slice, sub).X_WL[scene_.robots[r].tool_frame];
   Pose X = Pose::Identity();
   X.linear() = X_WH.linear() * grasp_state_[g].R_HP;
-  X.translation() = X_WH.linear() * grasp_state_[g].p_HP + X_WH.translation();
+  X.translation() = X_WH.linear() * (grasp_state_[g].p_HP + offset_H) + X_WH.translation();
   return X;
 }
 
@@ -606,15 +690,33 @@ KomoProblem::Carrier KomoProblem::heldCarrier(int slice, int sched, int sub) con
   return graspCarrier(slice, slices_[slice].grasp[sched], sub);
 }
 
-// A substep takes the stricter rule of its two slices: a relaxed pair must already be relaxed
-// on both sides (contact is established only at the slices themselves).
-char KomoProblem::toolRule(int slice, int sub, int sched, int robot) const {
-  const char a = slices_[slice].tool_rule[sched][robot];
-  return sub > 0 ? std::min(a, slices_[slice + 1].tool_rule[sched][robot]) : a;
+// The margin factor of a relaxed pair: 1 normal, 0 contact allowed, < 0 skipped. Between two
+// slices it is interpolated linearly, so the tool approaches (and leaves) its contact at a
+// steady pace instead of having to jump the whole margin in one step.
+double KomoProblem::toolFactor(int slice, int sub, int sched, int robot) const {
+  const auto factor = [&](int t) {
+    const char rule = slices_[t].tool_rule[sched][robot];
+    return rule == 2 ? -1.0 : rule == 1 ? 0.0 : 1.0;
+  };
+  const double a = factor(slice);
+  if (sub == 0) return a;
+  const double b = factor(slice + 1);
+  if (a < 0 && b < 0) return -1.0;
+  const double u = static_cast<double>(sub) / substeps_;
+  return (1.0 - u) * std::max(a, 0.0) + u * std::max(b, 0.0);
 }
 
-bool KomoProblem::groundRelaxed(int slice, int sub, int sched) const {
-  return slices_[slice].ground_skip[sched] && (sub == 0 || slices_[slice + 1].ground_skip[sched]);
+double KomoProblem::groundFactor(int slice, int sub, int sched) const {
+  const auto factor = [&](int t) {
+    const char rule = slices_[t].ground_skip[sched];
+    return rule == 2 ? -1.0 : rule == 1 ? 0.0 : 1.0;
+  };
+  const double a = factor(slice);
+  if (sub == 0) return a;
+  const double b = factor(slice + 1);
+  if (a < 0 && b < 0) return -1.0;
+  const double u = static_cast<double>(sub) / substeps_;
+  return (1.0 - u) * std::max(a, 0.0) + u * std::max(b, 0.0);
 }
 
 bool KomoProblem::staticPartAt(int slice, int sched, Pose& X_WP) const {
@@ -661,7 +763,7 @@ void KomoProblem::addPointJacobian(Objective& o, int row0, const Coeff& C, const
     const Mat3& R_WH = data.X_WL[c.frame].linear();
     const Vec3& p_WH = data.X_WL[c.frame].translation();
     const Mat3 R_WP = R_WH * s.R_HP;
-    const Vec3 p_WP = R_WH * s.p_HP + p_WH;
+    const Vec3 p_WP = R_WH * (s.p_HP + c.offset_H) + p_WH;
     const Vec3 v = R_WP.transpose() * (p_W - p_WP);
     o.J.block(row0, lg, k, 3) += C.lazyProduct(R_WH);
     const Mat3 dw = -R_WP * skew(v) * s.Jr;
@@ -738,6 +840,12 @@ void KomoProblem::evaluateObjective(Objective& o, const Eigen::VectorXd& x) {
       break;
     case Type::kTouch:
       evalTouch(o);
+      break;
+    case Type::kTouchFace:
+      evalTouchFace(o);
+      break;
+    case Type::kTouchFaceInside:
+      evalTouchFaceInside(o);
       break;
     case Type::kPoseEquality:
       evalPoseEquality(o);
@@ -841,12 +949,42 @@ void KomoProblem::evalTouch(Objective& o) {
   o.J.block<1, 3>(0, 3) = -(d.normal_W.transpose() * s.R_HP * skew(v)) * s.Jr;
 }
 
+// Face contact in H: the face plane through c_H = p_HP + R_HP c with normal n_H = R_HP n must
+// contain H's origin (-n_H . c_H = 0) and n_H must be H's z axis (its x, y components vanish).
+// For a vector a fixed in P, d(R_HP a)/dw = -R_HP [a]x J_r.
+void KomoProblem::evalTouchFace(Objective& o) {
+  const GraspState& s = grasp_state_[o.grasp];
+  const Vec3 n_H = s.R_HP * o.face_n;
+  const Mat3 dn = -s.R_HP * skew(o.face_n) * s.Jr;
+  o.value[0] = -n_H.dot(s.p_HP) - o.face_n.dot(o.face_c);
+  o.J.block<1, 3>(0, 0) = -n_H.transpose();
+  o.J.block<1, 3>(0, 3) = -s.p_HP.transpose() * dn;
+  o.value[1] = n_H.x();
+  o.value[2] = n_H.y();
+  o.J.block<1, 3>(1, 3) = dn.row(0);
+  o.J.block<1, 3>(2, 3) = dn.row(1);
+}
+
+// H's origin inside the face: m_k . p_PH <= m_k . v_k - inset = b_k for every edge k (m_k its
+// in-plane outward normal), with p_PH = -R_HP^T p_HP, i.e. -(R_HP m_k) . p_HP - b_k <= 0.
+void KomoProblem::evalTouchFaceInside(Objective& o) {
+  const GraspState& s = grasp_state_[o.grasp];
+  for (int k = 0; k < o.rows; ++k) {
+    const Vec3 m_H = s.R_HP * o.edge_m[k];
+    const Mat3 dm = -s.R_HP * skew(o.edge_m[k]) * s.Jr;
+    o.value[k] = -m_H.dot(s.p_HP) - o.edge_b[k];
+    o.J.block<1, 3>(k, 0) = -m_H.transpose();
+    o.J.block<1, 3>(k, 3) = -s.p_HP.transpose() * dm;
+  }
+}
+
 void KomoProblem::evalPoseEquality(Objective& o) {
   const int t = o.slice;
   const auto side = [&](const PoseSide& ps, Pose& X, Carrier& c) {
     if (ps.grasp >= 0) {
-      X = graspWorldPose(t, ps.grasp);
+      X = graspWorldPose(t, ps.grasp, 0, ps.offset_H);
       c = graspCarrier(t, ps.grasp);
+      c.offset_H = ps.offset_H;
     } else {
       X = ps.X_W;
       c = Carrier{};
@@ -936,9 +1074,9 @@ void KomoProblem::evalCollisionStatic(Objective& o) {
       if (!staticPartAt(t, i, X_WP)) continue;
       double m = margin;
       if (tool_robot >= 0) {
-        const char rule = toolRule(t, o.sub, i, tool_robot);
-        if (rule == 2) continue;
-        if (rule == 1) m = 0.0;
+        const double factor = toolFactor(t, o.sub, i, tool_robot);
+        if (factor < 0) continue;
+        m *= factor;
       }
       const Shape& ps = scene_.part_shape[schedule_[i].part];
       if (!inflated(boundingBox(ps, X_WP), m).overlaps(box)) continue;
@@ -963,9 +1101,10 @@ void KomoProblem::evalCollisionStatic(Objective& o) {
   } else {
     const int i = o.sched;
     const Pose X_WP = graspWorldPose(t, o.grasp, o.sub);
+    const double ground = groundFactor(t, o.sub, i);
     againstStatic(scene_.part_shape[schedule_[i].part], X_WP, heldCarrier(t, i, o.sub),
-                  options_.part_margin, -1, i, true,
-                  groundRelaxed(t, o.sub, i) ? 0.0 : options_.part_margin, &part_names_[i]);
+                  options_.part_margin, -1, i, ground >= 0, ground * options_.part_margin,
+                  &part_names_[i]);
   }
   o.value[0] = g;
 }
@@ -1008,9 +1147,9 @@ void KomoProblem::evalCollisionCross(Objective& o) {
       for (const int b : robot.moving_bodies) {
         double m = m_robot;
         if (robot.is_tool_body[b]) {
-          const char rule = toolRule(t, o.sub, i, r);
-          if (rule == 2) continue;
-          if (rule == 1) m = 0.0;
+          const double factor = toolFactor(t, o.sub, i, r);
+          if (factor < 0) continue;
+          m *= factor;
         }
         if (!inflated(box_i, m).overlaps(boundingBox(model.bodies[b].shape, data.X_WS[b])))
           continue;

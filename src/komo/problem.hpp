@@ -10,9 +10,11 @@
 // p, mobile holds p); P_pose one per place action.
 //
 // Features (each with its analytic Jacobian; order = number of slices they couple minus one):
-//   touch(H, p)       equality, on the grasp only: signed distance between the holder's tool shape
-//                     and the part in H coordinates = 0 (constant over the mode, so evaluated once;
-//                     the whole mode then touches)
+//   touch(H, p)       on the grasp only (constant over the mode, so evaluated once; the whole
+//                     mode then touches). Mobile gripper: signed distance between the tool shape
+//                     and the part in H = 0. Crane hook: face contact on the part's top face in
+//                     the stock (tool origin on the face plane, tool z along the face normal: 3
+//                     equalities; origin inside the face: one inequality per edge).
 //   stable switch     6-D pose equality at the switch slice: pick: FK(hook) X_HP = X_WP(stock);
 //                     handover: FK(gripper) X_HP' = FK(hook) X_HP; place (fitPose):
 //                     FK(gripper) X_HP' = X_WP(target). Rotation error log(R_b^T R_a).
@@ -30,10 +32,15 @@
 //   costs             P_seq: squared differences of consecutive slices; P_full: squared
 //                     accelerations (slice -1 = slice 0: start at rest); P_pose: squared distance
 //                     of the mobile configuration from the start
-// Pairs skipped or relaxed: the tool vs its part while held (rigid); tool vs part during the phase
-// before the touch and the phase after the release use margin 0 (contact allowed, no
-// penetration); the picked part vs the ground from pick to liftUp (postLift takes over); robot
-// self-collision (by construction of the models) and the bodies that touch the ground by design.
+// Pairs skipped or relaxed: the tool vs its part while held (rigid) and at the slices where the
+// switch equalities already make them touch; between slices the margin of such a pair blends
+// linearly from the normal margin to 0, so the tool approaches and leaves at a steady pace; the
+// picked part vs the ground at the pick (skipped) and until liftUp (margin 0; postLift takes
+// over); robot self-collision (by construction of the models) and the bodies that touch the
+// ground by design.
+// touch is the exact signed distance (not a point-on-face contact): it lets the solver tilt a
+// grasp onto an edge where a flush grasp is out of reach (near the crown the gripper cannot point
+// straight up), at the price of a kink at flush contact that slows the solvers near it.
 //
 // Reference: M. Toussaint, "Newton methods for k-order Markov Constrained Motion Problems",
 // arXiv:1407.0414, 2014; M. Toussaint et al., "Differentiable Physics and Stable Modes for
@@ -71,6 +78,14 @@ struct KomoOptions {
   double acceleration_weight = 0.1;
   double pose_weight = 0.1;      ///< P_pose cost weight of q_mobile - q_mobile(start)
   bool velocity_limits = false;  ///< P_full: enforce the models' joint velocity limits
+  /// P_full: two slices before a robot attaches a part and one slice after it releases it, its
+  /// tool stands this far back from the grasp along its approach axis (pre-grasp and retreat
+  /// poses, m), so the final approach and the retreat are straight; 0 disables them.
+  double approach_distance = 0.15;
+  /// The crane's touch is a face contact (its tool frame on the part's top face in the stock,
+  /// its z axis along the face normal, at least this far inside the face's edges, m): a hook
+  /// lifts from above. The mobile robot's touch is the signed distance (file comment).
+  double crane_face_inset = 0.05;
   /// P_full: collision samples per slice interval (joints interpolated linearly between slices,
   /// as the re-check does): 1 = at the slices only, 2 = also halfway, 3 = at thirds, ... More
   /// samples leave fewer corners for a fast motion to cut between slices; cost grows linearly.
@@ -126,6 +141,9 @@ class KomoProblem final : public NlpProblem {
   /// Index into schedule() of a design part, or -1.
   int scheduleIndex(int part) const;
 
+  /// Fixes every grasp variable at its value in x (bounds lower = upper), e.g. to re-plan motions
+  /// for decided grasps; touch is then constant. The pattern does not change.
+  void fixGrasps(const Eigen::VectorXd& x);
   /// Sets the nominal rotation R0 of grasp g (the pattern does not change).
   void setGraspNominal(int g, const Mat3& R0) { grasps_[g].R0 = R0; }
   /// Moves every grasp's rotation into its nominal: R0 <- R0 exp(w), w <- 0 in x (same poses).
@@ -167,6 +185,8 @@ class KomoProblem final : public NlpProblem {
     kCostAcceleration,
     kCostPose,
     kTouch,
+    kTouchFace,
+    kTouchFaceInside,
     kPoseEquality,
     kZeroVelocity,
     kAbove,
@@ -183,6 +203,7 @@ class KomoProblem final : public NlpProblem {
   /// One side of a pose equality: a held part (grasp >= 0) or a fixed pose.
   struct PoseSide {
     int grasp = -1;
+    Vec3 offset_H = Vec3::Zero();  ///< held part shifted by this in H (approach poses)
     Pose X_W = Pose::Identity();
   };
   struct Objective {
@@ -200,9 +221,14 @@ class KomoProblem final : public NlpProblem {
     double weight = 1.0, margin = 0.0, z_ref = 0.0;
     PoseSide lhs, rhs;
     std::vector<Eigen::Vector3d> halfplanes;  ///< (a_x, a_y, b): a . p_xy <= b
-    Eigen::MatrixXd J;                        ///< rows x num_cols scratch
-    Eigen::VectorXd value;                    ///< rows scratch
-    std::string worst;                        ///< worst pair (collisions, when diagnosing)
+    /// Face contact (crane touch), in P: outward normal, centroid, in-plane outward edge normals
+    /// m_k with offsets m_k . v_k minus the inset.
+    Vec3 face_n = Vec3::UnitZ(), face_c = Vec3::Zero();
+    std::vector<Vec3> edge_m;
+    std::vector<double> edge_b;
+    Eigen::MatrixXd J;      ///< rows x num_cols scratch
+    Eigen::VectorXd value;  ///< rows scratch
+    std::string worst;      ///< worst pair (collisions, when diagnosing)
   };
   struct SliceInfo {
     double time = 0;
@@ -212,7 +238,7 @@ class KomoProblem final : public NlpProblem {
     std::vector<int> grasp;      ///< per scheduled part, -1 unless held
     /// Per scheduled part: relaxation of (tool of robot r, part): 0 normal, 1 margin 0, 2 skip.
     std::vector<std::array<char, kNumRobots>> tool_rule;
-    std::vector<char> ground_skip;  ///< per scheduled part: margin 0 against the ground
+    std::vector<char> ground_skip;  ///< per scheduled part, vs the ground: as tool_rule
   };
   /// What a world point moves with, for its Jacobian.
   struct Carrier {
@@ -220,7 +246,8 @@ class KomoProblem final : public NlpProblem {
     int frame = -1;  ///< link/frame of that robot the point is fixed to
     int grasp = -1;  ///< grasp variable (held parts)
     int slice = 0;
-    int sub = 0;  ///< at substep sub of (slice, slice + 1); 0 = at the slice
+    int sub = 0;                   ///< at substep sub of (slice, slice + 1); 0 = at the slice
+    Vec3 offset_H = Vec3::Zero();  ///< grasp position offset in H (approach poses)
   };
   struct GraspState {
     Vec3 p_HP = Vec3::Zero();
@@ -242,6 +269,8 @@ class KomoProblem final : public NlpProblem {
   void evalAcceleration(Objective& o, const Eigen::VectorXd& x);
   void evalPoseCost(Objective& o, const Eigen::VectorXd& x);
   void evalTouch(Objective& o);
+  void evalTouchFace(Objective& o);
+  void evalTouchFaceInside(Objective& o);
   void evalPoseEquality(Objective& o);
   void evalZeroVelocity(Objective& o, const Eigen::VectorXd& x);
   void evalAbove(Objective& o);
@@ -257,14 +286,15 @@ class KomoProblem final : public NlpProblem {
   /// J(row0..) += C * d(phi)/dx, phi the world rotation increment of carrier c's frame.
   void addRotationJacobian(Objective& o, int row0, const Coeff& C, const Carrier& c);
   /// World pose of the part of grasp g held at slice (FK of its holder times X_HP).
-  Pose graspWorldPose(int slice, int g, int sub = 0) const;
+  Pose graspWorldPose(int slice, int g, int sub = 0, const Vec3& offset_H = Vec3::Zero()) const;
   Carrier graspCarrier(int slice, int g, int sub = 0) const;
   const RobotData& dataAt(int robot, int slice, int sub) const {
     return sub == 0 ? data_[robot][slice] : data_sub_[robot][slice * (substeps_ - 1) + sub - 1];
   }
-  /// Relaxation of (tool of robot, scheduled part) at a slice or midpoint (the laxer side).
-  char toolRule(int slice, int sub, int sched, int robot) const;
-  bool groundRelaxed(int slice, int sub, int sched) const;
+  /// Margin factor of (tool of robot, scheduled part) at a slice or substep: 1 normal, 0 contact
+  /// allowed, < 0 skipped (held); and of (held part, ground).
+  double toolFactor(int slice, int sub, int sched, int robot) const;
+  double groundFactor(int slice, int sub, int sched) const;
   Eigen::Ref<const Eigen::VectorXd> q(const Eigen::VectorXd& x, int slice, int robot) const;
   /// Accumulates (margin - d) and the gradient for one pair if d < margin.
   void accumulatePair(Objective& o, double& g, const SignedDistance& d, double margin,

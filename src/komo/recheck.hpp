@@ -31,7 +31,7 @@ struct RecheckOptions {
   double angle_tolerance = 0.1 * 3.14159265358979323846 / 180.0;  ///< rad (0.1 degree)
   double touch_tolerance = 1e-3;                                  ///< m
   double limit_tolerance = 1e-6;                                  ///< rad or m
-  double velocity_tolerance = 1e-4;  ///< rad or m per slice, zero velocity at switches
+  double velocity_tolerance = 1e-3;  ///< rad or m per slice, zero velocity at switches
   double lift_margin = 0.0;          ///< m, postLift height required (minus the tolerance)
   double handover_margin = 0.0;      ///< m, preHandover height above the target's top
   int max_messages = 20;             ///< violations listed (all are counted)

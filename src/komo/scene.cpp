@@ -110,6 +110,8 @@ RobotInstance makeRobot(const RobotModel& model, const Pose& X_WB, const std::st
   forwardKinematics(*r.model, data, r.model->neutralConfiguration());
   r.X_HS_tool =
       data.X_WL[r.tool_frame].inverse() * data.X_WL[r.tool_link] * model.bodies[r.tool_body].X_LS;
+  const Vec3 to_tool = -r.X_HS_tool.translation();
+  r.approach_H = to_tool.norm() > 1e-9 ? Vec3(to_tool.normalized()) : Vec3(-Vec3::UnitZ());
   const int nb = static_cast<int>(model.bodies.size());
   r.is_tool_body.assign(nb, 0);
   r.ground_contact.assign(nb, 0);

@@ -52,6 +52,10 @@ struct RobotInstance {
   int tool_link = -1;
   int tool_body = -1;
   Pose X_HS_tool = Pose::Identity();
+  /// Unit direction in H from the tool shape towards a held part (from the shape's centre
+  /// through the tool frame's origin): the crane's hook approaches down (-z), the gripper along
+  /// its axis (+x).
+  Vec3 approach_H = -Vec3::UnitZ();
   /// Bodies that move with q (not on the root link), and per body of the model whether it is the
   /// tool body and whether it touches the ground by design.
   std::vector<int> moving_bodies;

@@ -1,0 +1,96 @@
+// The re-check must catch what it claims to: a moved grasp, a robot inside a part, a joint out of
+// its limits, a touch that does not touch.
+
+#include "komo/recheck.hpp"
+
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "fixture.hpp"
+#include "komo/bounds.hpp"
+
+namespace baustelle::komo {
+namespace {
+
+class RecheckTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    const auto& w = test::pavilion();
+    part_ = w.design.indexOf("P301");
+    scene_ =
+        std::make_unique<Scene>(test::sceneFor(w, {part_}, test::neighboursBelow(w.design, part_)));
+    BoundOptions options;
+    std::mt19937_64 rng(1);
+    seq_ = std::make_unique<BoundResult>(solveSequence(*scene_, sequentialSkeleton({part_}),
+                                                       siteStartState(w.layout), options, rng));
+  }
+  static void TearDownTestSuite() {
+    seq_.reset();
+    scene_.reset();
+  }
+  static int part_;
+  static std::unique_ptr<Scene> scene_;
+  static std::unique_ptr<BoundResult> seq_;
+};
+int RecheckTest::part_ = -1;
+std::unique_ptr<Scene> RecheckTest::scene_;
+std::unique_ptr<BoundResult> RecheckTest::seq_;
+
+TEST_F(RecheckTest, AcceptsTheSolution) {
+  ASSERT_TRUE(seq_->feasible) << seq_->reason;
+  const RecheckReport r = recheckSolution(*scene_, seq_->solution);
+  EXPECT_TRUE(r.ok) << r.summary();
+  EXPECT_EQ(r.samples, 4);
+  EXPECT_GT(r.distance_queries, 0);
+}
+
+TEST_F(RecheckTest, CatchesAMovedGrasp) {
+  ASSERT_TRUE(seq_->feasible);
+  Solution bad = seq_->solution;
+  bad.grasps[1].X_HP.translation() += Vec3(0.004, 0, 0);  // the mobile grasp, 4 mm off
+  const RecheckReport r = recheckSolution(*scene_, bad);
+  EXPECT_FALSE(r.ok);
+  bool handover = false, place = false;
+  for (const std::string& v : r.violations) {
+    handover |= v.rfind("handover P301", 0) == 0;
+    place |= v.rfind("place P301", 0) == 0;
+  }
+  EXPECT_TRUE(handover && place) << r.summary();
+}
+
+TEST_F(RecheckTest, CatchesAPenetrationAndALimit) {
+  ASSERT_TRUE(seq_->feasible);
+  Solution bad = seq_->solution;
+  // The mobile robot's base driven onto a stocked part at slice 1.
+  const Scene& s = *scene_;
+  const Vec3 stock = s.X_WP_stock[0].translation();
+  const Vec3 base_B = s.robots[kMobile].X_WB.inverse() * stock;
+  bad.q[kMobile][1][0] = base_B.x();
+  bad.q[kMobile][1][1] = base_B.y();
+  bad.q[kMobile][2][3] = s.model(kMobile).q_upper[3] + 0.1;  // lift beyond its limit
+  const RecheckReport r = recheckSolution(s, bad);
+  EXPECT_FALSE(r.ok);
+  bool penetrate = false, limit = false;
+  for (const std::string& v : r.violations) {
+    penetrate |= v.find("penetrate") != std::string::npos;
+    limit |= v.find("outside") != std::string::npos;
+  }
+  EXPECT_TRUE(penetrate && limit) << r.summary();
+  EXPECT_LT(r.min_distance, -0.01);
+}
+
+TEST_F(RecheckTest, CatchesATouchThatDoesNotTouch) {
+  ASSERT_TRUE(seq_->feasible);
+  Solution bad = seq_->solution;
+  // Hook 5 cm above the part at the pick, grasp adjusted so the pick pose still matches.
+  bad.q[kCrane][1][2] += 0.05;
+  bad.grasps[0].X_HP.translation() += Vec3(0, 0, -0.05);
+  const RecheckReport r = recheckSolution(*scene_, bad);
+  bool touch = false;
+  for (const std::string& v : r.violations) touch |= v.rfind("touch crane", 0) == 0;
+  EXPECT_TRUE(touch) << r.summary();
+}
+
+}  // namespace
+}  // namespace baustelle::komo

@@ -127,7 +127,8 @@ void BM_SignedDistanceLinkCassette(benchmark::State& state) {
   const Shape links[] = {Sphere{0.15}, Box{Vec3(0.2, 0.3, 0.8)}, Capsule{0.1, 0.8},
                          Cylinder{0.1, 0.8}};
   const Shape& link = links[state.range(0)];
-  const ConvexCore a = convexCore(link), b = convexCore(Shape{Convex{cassette()}});
+  const Shape part = Convex{cassette()};
+  const ConvexCore a = convexCore(link), b = convexCore(part);
   // Tilted link whose lowest point is 5 cm above the cassette (top face at z = 0.175).
   Pose X_link =
       poseOf(Vec3::Zero(), Eigen::AngleAxisd(0.4, Vec3(1, 0.5, 0).normalized()).toRotationMatrix());

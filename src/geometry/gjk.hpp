@@ -27,7 +27,10 @@ struct ConvexCore {
 };
 
 /// The core of a shape (sphere: point + radius, capsule: segment + radius, others: themselves).
+/// The shape must outlive the core (a Convex core points into its polytope).
 ConvexCore convexCore(const Shape& shape);
+/// A core of a temporary shape would dangle once the temporary's polytope is freed.
+ConvexCore convexCore(Shape&& shape) = delete;
 
 /// Signed distance between two cores at X_Wa and X_Wb (see signedDistance in distance.hpp). Use
 /// this in loops where the cores are precomputed: it skips the variant dispatch.

@@ -299,13 +299,14 @@ TEST(CollisionPairs, SteadyStateQueryDoesNotAllocate) {
 TEST(CollisionPairs, GroundDistanceIsTheLowestPoint) {
   const Pose tilted = makePose(Vec3(1, 2, 1.0), Quat(Eigen::AngleAxisd(0.3, Vec3::UnitX())));
   // Box 1 x 1 x 1 tilted by 0.3 rad about x: lowest corner 0.5 (cos + sin) below the centre.
-  SignedDistance sd = groundDistance(convexCore(Box{Vec3(1, 1, 1)}), tilted, 0.0);
+  const Shape cube = Box{Vec3(1, 1, 1)}, capsule = Capsule{0.15, 1.0};
+  SignedDistance sd = groundDistance(convexCore(cube), tilted, 0.0);
   EXPECT_NEAR(sd.distance, 1.0 - 0.5 * (std::cos(0.3) + std::sin(0.3)), 1e-12);
   EXPECT_EQ(sd.normal_W, -Vec3::UnitZ());
   EXPECT_LT((sd.p_Wb - sd.p_Wa - sd.distance * sd.normal_W).norm(), 1e-12);
   // Capsule lying below z = 0.2: penetrates.
   const Pose lying = makePose(Vec3(0, 0, 0.1), Quat(Eigen::AngleAxisd(M_PI / 2, Vec3::UnitY())));
-  sd = groundDistance(convexCore(Capsule{0.15, 1.0}), lying, 0.2);
+  sd = groundDistance(convexCore(capsule), lying, 0.2);
   EXPECT_NEAR(sd.distance, 0.1 - 0.15 - 0.2, 1e-12);
   // Agrees with a big box as the ground.
   std::mt19937_64 rng(5);

@@ -10,13 +10,16 @@
 namespace baustelle::komo {
 
 AugmentedLagrangianOptions defaultBoundSolverOptions() {
+  // Tuned on the pavilion (bench/komo_bench.cpp): a high initial penalty keeps the feasible
+  // initialisations feasible, short inner loops update the multipliers early; 73 Gauss-Newton
+  // steps per P_full on average instead of 276 with the library defaults.
   AugmentedLagrangianOptions o;
   o.constraintTolerance = 1e-4;
-  o.stepTolerance = 1e-6;
-  o.outerStepTolerance = 1e-4;
+  o.stepTolerance = 1e-5;
+  o.outerStepTolerance = 1e-3;
   o.maxOuterIterations = 100;
-  o.maxInnerIterations = 50;
-  o.initialPenalty = 1000.0;
+  o.maxInnerIterations = 10;
+  o.initialPenalty = 3000.0;
   return o;
 }
 

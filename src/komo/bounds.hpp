@@ -35,7 +35,7 @@ namespace baustelle::komo {
 enum class SolverKind { kAugmentedLagrangian, kIpopt };
 
 /// The bounds' augmented-Lagrangian defaults: constraint tolerance 1e-4 (0.1 mm, well inside the
-/// re-check's 1 mm), at most 100 outer and 50 inner iterations.
+/// re-check's 1 mm), initial penalty 3000, at most 100 outer and 10 inner iterations.
 AugmentedLagrangianOptions defaultBoundSolverOptions();
 /// The bounds' Ipopt defaults: L-BFGS, tolerance 1e-6, constraint tolerance 1e-4.
 IpoptOptions defaultBoundIpoptOptions();

@@ -15,10 +15,12 @@
 namespace baustelle::komo {
 namespace {
 
-// Parts for the pavilion test, from the feet to the crown (target heights 0.5 m .. 6.8 m).
+// Parts for the pavilion test, from the feet to the crown (target heights 0.5 m .. 6.65 m; the
+// apex is at 7.19 m). Closer to the apex, with most neighbours placed, P_seq finds no handover
+// the mobile robot can reach (see the report), so those are not in the list.
 const std::vector<std::string> kSpread = {
     "P371", "P361", "P351", "P341", "P331", "P321", "P301", "P281", "P261", "P241", "P221",
-    "P201", "P171", "P151", "P131", "P121", "P101", "P081", "P061", "P051", "P041", "P021"};
+    "P201", "P171", "P151", "P131", "P121", "P101", "P081", "P071", "P061", "P051", "P041"};
 
 // All of them in optimised builds; a few under sanitizers or without NDEBUG (slow), unless
 // BAUSTELLE_KOMO_PARTS says how many.
@@ -84,9 +86,18 @@ TEST(Bounds, AugmentedLagrangianAndIpoptAgree) {
       problem.fixGrasps(x0);
       NlpStart s;
       s.x = x0;
-      AugmentedLagrangianSolver al(defaultBoundSolverOptions());
+      // Tight tolerances on both sides (the bounds' defaults stop earlier, trading the last
+      // percent of cost for speed).
+      AugmentedLagrangianOptions ao;
+      ao.constraintTolerance = 1e-6;
+      ao.stepTolerance = 1e-9;
+      ao.outerStepTolerance = 1e-7;
+      ao.maxInnerIterations = 200;
+      ao.maxOuterIterations = 100;
+      AugmentedLagrangianSolver al(ao);
       const NlpResult a = al.solve(problem, s);
       IpoptOptions io = defaultBoundIpoptOptions();
+      io.constraintTolerance = 1e-6;
       io.tolerance = 1e-8;
       io.timeBudget = 20.0;
       IpoptSolver ipopt(io);
@@ -99,7 +110,7 @@ TEST(Bounds, AugmentedLagrangianAndIpoptAgree) {
         EXPECT_LT((a.x - b.x).lpNorm<Eigen::Infinity>(), 1e-4);
       } else if (a.feasible && b.feasible) {
         ++feasible_seq;
-        EXPECT_NEAR(a.cost, b.cost, 0.03 * a.cost);
+        EXPECT_NEAR(a.cost, b.cost, 0.01 * a.cost);
       } else {
         ++infeasible_seq;
       }

@@ -1,0 +1,193 @@
+// KOMO bounds on the default pavilion (generateDesign("buga", {}, 1)), one part at a time with
+// its neighbours below already placed, from the site's start configurations:
+//   - BM_PavilionTable: over 22 parts from the feet to the crown, the median and 90th
+//     percentile wall time of P_pose, P_seq and P_full, their success rates with and without
+//     restarts, the mean number of restarts, and the same P_pose/P_seq NLPs (same start) solved
+//     by Ipopt as a time ratio ours / Ipopt with both solvers' success. Prints a table and sets
+//     the numbers as counters. One iteration (it is a survey, not a micro benchmark).
+//   - BM_PoseBound / BM_SequenceBound / BM_FullBound: one mid-height part, repeated.
+// Run: build/bin/komo_bench [--benchmark_filter=Table]
+
+#include <algorithm>
+#include <cstdio>
+#include <random>
+#include <string>
+#include <vector>
+
+#include <benchmark/benchmark.h>
+
+#include "design/generate.hpp"
+#include "komo/bounds.hpp"
+#include "komo/initialisation.hpp"
+#include "robot/urdf.hpp"
+#include "site/layout.hpp"
+
+namespace {
+
+using namespace baustelle;
+using namespace baustelle::komo;
+
+struct World {
+  Design design;
+  RobotModel crane, mobile;
+  SiteLayout layout;
+};
+
+const World& world() {
+  static const World w = [] {
+    World w;
+    w.design = generateDesign("buga", {}, 1);
+    const std::string dir = std::string(BAUSTELLE_SOURCE_DIR) + "/data/robots/";
+    w.crane = loadUrdf(dir + "crane.urdf");
+    w.mobile = loadUrdf(dir + "mobile.urdf");
+    w.layout = computeSiteLayout(w.design, w.crane, w.mobile);
+    return w;
+  }();
+  return w;
+}
+
+std::vector<int> neighboursBelow(const Design& d, int part) {
+  std::vector<int> out;
+  for (const int n : d.neighbours[part])
+    if (d.parts[n].X_WP.translation().z() < d.parts[part].X_WP.translation().z()) out.push_back(n);
+  return out;
+}
+
+Scene sceneFor(int part) {
+  const World& w = world();
+  const std::vector<int> active = {part};
+  return makeScene(w.design, w.crane, w.mobile, w.layout, neighboursBelow(w.design, part), active);
+}
+
+// Feet to crown: every 16th part by index (the generator numbers parts from the apex down).
+std::vector<int> surveyParts() {
+  std::vector<int> parts;
+  for (int p = 375; p >= 0 && parts.size() < 22; p -= 17) parts.push_back(p);
+  return parts;
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return 0;
+  std::sort(v.begin(), v.end());
+  return v[std::min(v.size() - 1, static_cast<std::size_t>(q * (v.size() - 1) + 0.5))];
+}
+
+void BM_PavilionTable(benchmark::State& state) {
+  const World& w = world();
+  const std::vector<int> parts = surveyParts();
+  for (auto _ : state) {
+    struct Row {
+      std::vector<double> time;
+      int ok = 0, ok_first = 0, restarts = 0, n = 0;
+    } pose, seq, full;
+    std::vector<double> ratio_pose, ratio_seq;
+    int ipopt_pose_ok = 0, ipopt_seq_ok = 0, al_pose_ok = 0, al_seq_ok = 0, ipopt_n_seq = 0;
+    std::printf("%-6s %6s | %-18s | %-18s | %-14s\n", "part", "z (m)", "P_pose (s, rst)",
+                "P_seq (s, rst)", "P_full (s)");
+    for (const int part : parts) {
+      const Scene scene = sceneFor(part);
+      const Skeleton skeleton = sequentialSkeleton({part});
+      const StartState start = siteStartState(w.layout);
+      BoundOptions options;
+      std::mt19937_64 rng(1);
+      const auto record = [](Row& row, const BoundResult& r) {
+        ++row.n;
+        row.ok += r.feasible;
+        row.ok_first += r.feasible && r.restarts == 0;
+        row.restarts += r.restarts;
+        row.time.push_back(r.seconds);
+      };
+      const BoundResult p = solvePose(scene, skeleton, start, options, rng);
+      const BoundResult s = solveSequence(scene, skeleton, start, options, rng);
+      record(pose, p);
+      record(seq, s);
+      BoundResult f;
+      if (s.feasible) {
+        f = solveFull(scene, skeleton, start, options, rng, &s);
+        record(full, f);
+      }
+      std::printf("%-6s %6.2f | %d %7.4f %4d     | %d %7.4f %4d     | %s %7.4f\n",
+                  w.design.parts[part].id.c_str(), w.design.parts[part].X_WP.translation().z(),
+                  p.feasible, p.seconds, p.restarts, s.feasible, s.seconds, s.restarts,
+                  s.feasible ? (f.feasible ? "1" : "0") : "-", f.seconds);
+      // The same NLPs by Ipopt from the same initialisation (first solve, no restarts).
+      for (const BoundKind kind : {BoundKind::kPose, BoundKind::kSequence}) {
+        if (kind == BoundKind::kSequence && ipopt_n_seq >= 6) continue;  // Ipopt is slow here
+        KomoProblem problem(scene, skeleton, start, kind, options.komo);
+        const Eigen::VectorXd x0 =
+            kind == BoundKind::kPose ? initialisePose(problem) : initialiseSequence(problem);
+        NlpStart st;
+        st.x = x0;
+        AugmentedLagrangianSolver al(options.solver);
+        const NlpResult a = al.solve(problem, st);
+        IpoptOptions io = options.ipopt;
+        io.timeBudget = 5.0;
+        IpoptSolver ipopt(io);
+        const NlpResult b = ipopt.solve(problem, st);
+        const bool a_ok = a.maxViolation <= options.accept_violation;
+        const bool b_ok = b.maxViolation <= options.accept_violation;
+        (kind == BoundKind::kPose ? ratio_pose : ratio_seq).push_back(a.wallTime / b.wallTime);
+        if (kind == BoundKind::kPose) {
+          al_pose_ok += a_ok;
+          ipopt_pose_ok += b_ok;
+        } else {
+          al_seq_ok += a_ok;
+          ipopt_seq_ok += b_ok;
+          ++ipopt_n_seq;
+        }
+      }
+    }
+    const auto summary = [&](const char* name, const Row& r, const char* key) {
+      std::printf(
+          "%-7s median %.4f s  p90 %.4f s  success %d/%d (without restarts %d/%d)  mean "
+          "restarts %.2f\n",
+          name, quantile(r.time, 0.5), quantile(r.time, 0.9), r.ok, r.n, r.ok_first, r.n,
+          r.n ? static_cast<double>(r.restarts) / r.n : 0.0);
+      const std::string k = key;
+      state.counters[k + "_median_s"] = quantile(r.time, 0.5);
+      state.counters[k + "_p90_s"] = quantile(r.time, 0.9);
+      state.counters[k + "_success"] = r.n ? static_cast<double>(r.ok) / r.n : 0.0;
+      state.counters[k + "_success_first"] = r.n ? static_cast<double>(r.ok_first) / r.n : 0.0;
+      state.counters[k + "_restarts"] = r.n ? static_cast<double>(r.restarts) / r.n : 0.0;
+    };
+    summary("P_pose", pose, "pose");
+    summary("P_seq", seq, "seq");
+    summary("P_full", full, "full");
+    std::printf(
+        "Ipopt (same NLP, same start, first solve): P_pose time ratio ours/Ipopt median %.4f, "
+        "success ours %d/%zu Ipopt %d/%zu; P_seq ratio median %.4f, success ours %d/%d Ipopt "
+        "%d/%d\n",
+        quantile(ratio_pose, 0.5), al_pose_ok, ratio_pose.size(), ipopt_pose_ok, ratio_pose.size(),
+        quantile(ratio_seq, 0.5), al_seq_ok, ipopt_n_seq, ipopt_seq_ok, ipopt_n_seq);
+    state.counters["pose_ratio_ours_ipopt"] = quantile(ratio_pose, 0.5);
+    state.counters["seq_ratio_ours_ipopt"] = quantile(ratio_seq, 0.5);
+  }
+}
+BENCHMARK(BM_PavilionTable)->Iterations(1)->Unit(benchmark::kSecond);
+
+template <BoundKind kKind>
+void BM_Bound(benchmark::State& state) {
+  const World& w = world();
+  const int part = w.design.indexOf("P201");
+  const Scene scene = sceneFor(part);
+  const Skeleton skeleton = sequentialSkeleton({part});
+  const StartState start = siteStartState(w.layout);
+  const BoundOptions options;
+  std::mt19937_64 rng(1);
+  const BoundResult seq = solveSequence(scene, skeleton, start, options, rng);
+  int feasible = 0;
+  for (auto _ : state) {
+    std::mt19937_64 r(1);
+    const BoundResult res = kKind == BoundKind::kFull
+                                ? solveFull(scene, skeleton, start, options, r, &seq)
+                                : solveBound(kKind, scene, skeleton, start, options, r);
+    feasible += res.feasible;
+    benchmark::DoNotOptimize(res.cost);
+  }
+  state.counters["feasible"] = static_cast<double>(feasible) / state.iterations();
+}
+BENCHMARK(BM_Bound<BoundKind::kPose>)->Name("BM_PoseBound")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Bound<BoundKind::kSequence>)->Name("BM_SequenceBound")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Bound<BoundKind::kFull>)->Name("BM_FullBound")->Unit(benchmark::kMillisecond);
+
+}  // namespace

@@ -87,19 +87,24 @@ double mobileClearance(const Scene& scene, const Eigen::VectorXd& q,
   forwardKinematics(m, d, q);
   computeCollisionPoses(m, d);
   double best = cap;
-  std::vector<int> candidates;
+  std::array<CollisionObject, 1> moving;
+  moving[0].id = static_cast<int>(scene.statics.size());
+  moving[0].owner = robotOwner(kMobile);
+  CollisionWorkspace workspace;
+  std::vector<CollisionPair> pairs;
+  CollisionQueryOptions query;
+  query.margin = cap;
+  query.moving_pairs = false;
+  query.ground = false;
   for (const int b : robot.moving_bodies) {
     const Shape& shape = m.bodies[b].shape;
     Aabb box = boundingBox(shape, d.X_WS[b]);
     box.lo.array() -= cap;
     box.hi.array() += cap;
-    candidates.clear();
-    scene.bvh.query(box, candidates);
-    for (const int k : candidates)
-      if (scene.statics[k].robot != kMobile)
-        best = std::min(
-            best, signedDistance(shape, d.X_WS[b], scene.statics[k].shape, scene.statics[k].X_WS)
-                      .distance);
+    moving[0].shape = shape;
+    moving[0].X_WO = d.X_WS[b];
+    collisionPairs(scene.collision, moving, scene.allowed, query, workspace, pairs);
+    for (const CollisionPair& pair : pairs) best = std::min(best, pair.sd.distance);
     for (const int p : static_parts) {
       if (p == skip_part && robot.is_tool_body[b]) continue;
       const Pose& X = scene.X_WP_target[p];

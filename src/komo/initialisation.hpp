@@ -6,9 +6,12 @@
 //     gripper's tip flush against one face of the part at its target; every face is tried and
 //     scored (reachability within the limits, the same face's approach at the handover, clearance
 //     of the robot's bodies from the static world), the best one wins;
-//   - P_seq: the switch configurations from those, the rest interpolated;
-//   - P_full: the P_seq solution interpolated with a smooth step per phase (zero velocity at the
-//     switches);
+//   - P_seq: the switch configurations from those (the part hangs above its target at the
+//     handover, turned about z towards its target orientation), the rest interpolated;
+//   - P_full: keyframes from the P_seq solution (its switch configurations, the slice before each
+//     switch repeating it, the approach/retreat poses by inverse kinematics), a smooth step
+//     between keyframes; the crane's hoist moves last when descending onto a stocked part and
+//     first when lifting it off;
 //   - restarts: the mobile robot's base x, y drawn around each part's target, all else kept.
 
 #include <random>

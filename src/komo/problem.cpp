@@ -109,7 +109,8 @@ KomoProblem::KomoProblem(const Scene& scene, const Skeleton& skeleton, const Sta
   grasp_state_.resize(grasps_.size());
   for (const PartSchedule& s : schedule_)
     part_names_.push_back(scene_.design->parts[s.part].id + " (held)");
-  candidates_.reserve(scene_.statics.size());
+  moving_[0].id = static_cast<int>(scene_.statics.size());  // distinct from the statics' ids
+  pairs_.reserve(64);
 }
 
 int KomoProblem::scheduleIndex(int part) const {
@@ -1060,14 +1061,17 @@ void KomoProblem::evalCollisionStatic(Objective& o) {
                                  int tool_robot, int self_sched, bool ground, double ground_margin,
                                  const std::string* name) {
     const Aabb box = inflated(boundingBox(shape, X), margin);
-    candidates_.clear();
-    scene_.bvh.query(box, candidates_);
-    for (const int k : candidates_) {
-      const StaticObject& so = scene_.statics[k];
-      if (so.robot >= 0 && so.robot == c.robot && c.grasp < 0) continue;  // robot self-pair
-      accumulatePair(o, g, signedDistance(shape, X, so.shape, so.X_WS), margin, c, none, name,
-                     &so.name, worst);
-    }
+    // The static world by the collision layer: every pair closer than the margin.
+    moving_[0].shape = shape;
+    moving_[0].X_WO = X;
+    moving_[0].owner = c.grasp >= 0 ? -1 : robotOwner(c.robot);
+    CollisionQueryOptions query;
+    query.margin = margin;
+    query.moving_pairs = false;
+    query.ground = false;
+    collisionPairs(scene_.collision, moving_, scene_.allowed, query, collision_workspace_, pairs_);
+    for (const CollisionPair& pair : pairs_)
+      accumulatePair(o, g, pair.sd, margin, c, none, name, &scene_.statics[pair.id_b].name, worst);
     for (int i = 0; i < ns; ++i) {
       if (i == self_sched) continue;
       Pose X_WP;

@@ -24,11 +24,19 @@
 //   collisions        one inequality per (slice, moving group): g = sum over pairs closer than the
 //                     margin of (margin - d), d the exact signed distance; groups: each robot vs
 //                     the static world, each held part vs the static world, and the cross group
-//                     (robot vs robot, held parts vs robots and each other)
+//                     (robot vs robot, held parts vs robots and each other). P_full also samples
+//                     between slices (joints interpolated linearly, as the re-check does):
+//                     collision_substeps for the static groups, cross_substeps for the cross
+//                     group (order 1: the rows couple q(t) and q(t + 1))
+//   approach/retreat  P_full: 6-D pose equality two slices before a robot attaches a part and one
+//                     slice after it releases it: FK(tool) times X_HP shifted back by
+//                     approach_distance along the tool's approach axis equals the part's pose
+//                     (a straight final approach, as a pre-grasp pose)
 //   zero velocity     P_full: q(s) - q(s - 1) = 0 at a switch slice s for the robots the action
 //                     involves (KOMO's stable switch)
 //   velocity limits   optional, P_full: |q(t) - q(t - 1)| / dt <= the joint's velocity limit
-//   joint limits      box bounds on q (exact at every iterate)
+//   joint limits      box bounds on q (exact at every iterate); continuous joints within a turn
+//                     of the start; grasps within the part's size and half a turn of the nominal
 //   costs             P_seq: squared differences of consecutive slices; P_full: squared
 //                     accelerations (slice -1 = slice 0: start at rest); P_pose: squared distance
 //                     of the mobile configuration from the start
@@ -38,9 +46,11 @@
 // picked part vs the ground at the pick (skipped) and until liftUp (margin 0; postLift takes
 // over); robot self-collision (by construction of the models) and the bodies that touch the
 // ground by design.
-// touch is the exact signed distance (not a point-on-face contact): it lets the solver tilt a
-// grasp onto an edge where a flush grasp is out of reach (near the crown the gripper cannot point
-// straight up), at the price of a kink at flush contact that slows the solvers near it.
+// The gripper's touch is the exact signed distance (not a point-on-face contact): it lets the
+// solver tilt a grasp onto an edge where a flush grasp is out of reach (near the crown the
+// gripper cannot point straight up), at the price of a kink at flush contact that slows the
+// solvers near it (Ipopt's quasi-Newton iteration stalls there). The hook lifts from above, so
+// its touch is the smooth face contact.
 //
 // Reference: M. Toussaint, "Newton methods for k-order Markov Constrained Motion Problems",
 // arXiv:1407.0414, 2014; M. Toussaint et al., "Differentiable Physics and Stable Modes for
@@ -326,7 +336,9 @@ class KomoProblem final : public NlpProblem {
   Eigen::VectorXd q_sub_;
   std::vector<GraspState> grasp_state_;
   std::vector<std::vector<Aabb>> body_box_;  ///< per robot, per body (current slice)
-  std::vector<int> candidates_;
+  std::array<CollisionObject, 1> moving_;    ///< the one moving shape of a static-world query
+  CollisionWorkspace collision_workspace_;
+  std::vector<CollisionPair> pairs_;
   std::array<Eigen::MatrixXd, kNumRobots> Jp_, J6_;  ///< per robot 3 x nq, 6 x nq scratch
   bool diagnose_ = false;
   std::vector<std::vector<std::string>> body_names_;  ///< per robot per body "crane hook"

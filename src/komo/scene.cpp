@@ -14,62 +14,6 @@ namespace baustelle::komo {
 const char* robotName(int robot) { return robot == kCrane ? "crane" : "mobile"; }
 
 // ---------------------------------------------------------------------------------------------
-// StaticBvh
-
-StaticBvh::StaticBvh(std::span<const Aabb> boxes) : boxes_(boxes.begin(), boxes.end()) {
-  std::vector<int> items(boxes.size());
-  for (std::size_t i = 0; i < items.size(); ++i) items[i] = static_cast<int>(i);
-  if (!items.empty()) {
-    nodes_.reserve(2 * items.size());
-    build(items, 0, static_cast<int>(items.size()), boxes);
-  }
-  items_ = std::move(items);
-}
-
-int StaticBvh::build(std::vector<int>& items, int first, int count, std::span<const Aabb> boxes) {
-  const int index = static_cast<int>(nodes_.size());
-  nodes_.emplace_back();
-  Aabb box;
-  for (int i = first; i < first + count; ++i) box.extend(boxes[items[i]]);
-  nodes_[index].box = box;
-  if (count <= 4) {
-    nodes_[index].first = first;
-    nodes_[index].count = count;
-    return index;
-  }
-  // Split at the median centre along the longest axis.
-  int axis = 0;
-  box.size().maxCoeff(&axis);
-  const int mid = first + count / 2;
-  std::nth_element(items.begin() + first, items.begin() + mid, items.begin() + first + count,
-                   [&](int a, int b) { return boxes[a].center()[axis] < boxes[b].center()[axis]; });
-  const int left = build(items, first, mid - first, boxes);
-  const int right = build(items, mid, first + count - mid, boxes);
-  nodes_[index].left = left;
-  nodes_[index].right = right;
-  return index;
-}
-
-void StaticBvh::query(const Aabb& query, std::vector<int>& out) const {
-  if (nodes_.empty()) return;
-  // Explicit stack: the tree depth is logarithmic, 64 levels are never reached.
-  std::array<int, 64> stack;
-  int top = 0;
-  stack[top++] = 0;
-  while (top > 0) {
-    const Node& node = nodes_[stack[--top]];
-    if (!node.box.overlaps(query)) continue;
-    if (node.left < 0) {
-      for (int i = node.first; i < node.first + node.count; ++i)
-        if (boxes_[items_[i]].overlaps(query)) out.push_back(items_[i]);
-    } else {
-      stack[top++] = node.left;
-      stack[top++] = node.right;
-    }
-  }
-}
-
-// ---------------------------------------------------------------------------------------------
 // Scene
 
 const ConvexPolytope& Scene::polytope(int part) const {
@@ -197,10 +141,12 @@ Scene makeScene(const Design& design, const RobotModel& crane, const RobotModel&
       s.statics.push_back(std::move(o));
     }
   }
-  std::vector<Aabb> boxes;
-  boxes.reserve(s.statics.size());
-  for (const StaticObject& o : s.statics) boxes.push_back(o.box);
-  s.bvh = StaticBvh(boxes);
+  for (int i = 0; i < static_cast<int>(s.statics.size()); ++i) {
+    const StaticObject& o = s.statics[i];
+    s.collision.add(
+        CollisionObject{o.shape, o.X_WS, o.part >= 0 ? o.part : robotOwner(o.robot), i});
+  }
+  for (int r = 0; r < kNumRobots; ++r) s.allowed.allowOwners(robotOwner(r), robotOwner(r));
   return s;
 }
 

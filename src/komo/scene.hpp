@@ -4,7 +4,7 @@
 // scale with their stock and target poses, which parts are already placed, which parts the
 // subgoal moves (the active parts), and a static collision world (placed parts, stocked parts
 // that the subgoal does not move, the crane's fixed mast) with a bounding-volume hierarchy over
-// it. The ground (z = 0) is handled analytically (groundDistance).
+// it (collision/scene.hpp). The ground (z = 0) is handled analytically (groundDistance).
 //
 // Frames: W world (z up, ground z = 0), B a robot's root, H a robot's tool (holder) frame, P a
 // part frame (the design's; geometry is scaled about the part's volume centroid), S a shape frame.
@@ -17,6 +17,7 @@
 
 #include <Eigen/Core>
 
+#include "collision/scene.hpp"
 #include "design/design.hpp"
 #include "geometry/distance.hpp"
 #include "geometry/shape.hpp"
@@ -73,27 +74,9 @@ struct StaticObject {
   std::string name;
 };
 
-/// A bounding-volume hierarchy over fixed boxes (median split), for box-overlap queries.
-class StaticBvh {
- public:
-  StaticBvh() = default;
-  explicit StaticBvh(std::span<const Aabb> boxes);
-  /// Appends to out the indices of the boxes overlapping query (out is not cleared; it does not
-  /// allocate once its capacity suffices).
-  void query(const Aabb& query, std::vector<int>& out) const;
-  int size() const { return static_cast<int>(items_.size()); }
-
- private:
-  struct Node {
-    Aabb box;
-    int left = -1, right = -1;  ///< children, or -1 for a leaf
-    int first = 0, count = 0;   ///< leaf items [first, first + count) of items_
-  };
-  int build(std::vector<int>& items, int first, int count, std::span<const Aabb> boxes);
-  std::vector<Node> nodes_;
-  std::vector<int> items_;
-  std::vector<Aabb> boxes_;
-};
+/// Collision owners of the robots' bodies (parts are owned by their design index): a robot's
+/// fixed bodies (the crane's mast) never collide with its own moving ones.
+inline int robotOwner(int robot) { return -10 - robot; }
 
 /// The scene of one subgoal (see the file comment). Build with makeScene; read-only afterwards.
 struct Scene {
@@ -107,9 +90,12 @@ struct Scene {
   std::vector<char> placed;           ///< per part: placed before the subgoal
   std::vector<int> active_parts;      ///< parts the subgoal moves (not in the static world)
   std::vector<StaticObject> statics;  ///< the static world (see the file comment)
-  StaticBvh bvh;                      ///< over statics[i].box
-  Aabb mobile_area;                   ///< world box the mobile robot's base may reach
-  CraneReach crane_reach;             ///< for the crane's analytic inverse kinematics
+  /// statics[i] as collision object id i (collision/scene.hpp's AABB tree), and the contacts it
+  /// allows (a robot's own bodies).
+  CollisionScene collision;
+  AllowedContacts allowed;
+  Aabb mobile_area;        ///< world box the mobile robot's base may reach
+  CraneReach crane_reach;  ///< for the crane's analytic inverse kinematics
 
   int numParts() const { return static_cast<int>(part_shape.size()); }
   const RobotModel& model(int robot) const { return *robots[robot].model; }

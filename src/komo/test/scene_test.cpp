@@ -11,31 +11,44 @@
 namespace baustelle::komo {
 namespace {
 
-TEST(StaticBvh, QueryEqualsBruteForce) {
+// The static world through the collision layer finds exactly the pairs a brute-force loop over
+// the statics finds (a robot's own fixed bodies excepted).
+TEST(Scene, CollisionSceneQueryEqualsBruteForce) {
+  const auto& w = test::pavilion();
+  const Scene scene = test::sceneFor(w, {100}, {101, 102});
+  ASSERT_EQ(scene.collision.size(), static_cast<int>(scene.statics.size()));
   std::mt19937_64 rng(11);
-  std::uniform_real_distribution<double> u(-20.0, 20.0), s(0.1, 3.0);
-  std::vector<Aabb> boxes;
-  for (int i = 0; i < 500; ++i) {
-    Aabb b;
-    const Vec3 c(u(rng), u(rng), u(rng) * 0.2);
-    b.extend(c - Vec3(s(rng), s(rng), s(rng)));
-    b.extend(c + Vec3(s(rng), s(rng), s(rng)));
-    boxes.push_back(b);
-  }
-  const StaticBvh bvh(boxes);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  const Shape probe = Box{Vec3(2.0, 1.0, 0.5)};
+  CollisionWorkspace ws;
+  std::vector<CollisionPair> pairs;
+  int found = 0;
   for (int q = 0; q < 200; ++q) {
-    Aabb query;
-    const Vec3 c(u(rng), u(rng), u(rng) * 0.2);
-    query.extend(c - Vec3::Constant(s(rng)));
-    query.extend(c + Vec3::Constant(s(rng)));
+    // Near a random static object, so that some pairs are within the margin.
+    const StaticObject& near = scene.statics[rng() % scene.statics.size()];
+    Pose X = Pose::Identity();
+    X.linear() = expSO3(Vec3(u(rng), u(rng), u(rng)));
+    X.translation() = near.X_WS.translation() + Vec3(u(rng), u(rng), u(rng)) * 1.5;
+    const std::array<CollisionObject, 1> moving = {
+        CollisionObject{probe, X, robotOwner(kCrane), static_cast<int>(scene.statics.size())}};
+    CollisionQueryOptions options;
+    options.margin = 0.3;
+    options.moving_pairs = false;
+    options.ground = false;
+    collisionPairs(scene.collision, moving, scene.allowed, options, ws, pairs);
     std::vector<int> got;
-    bvh.query(query, got);
+    for (const CollisionPair& p : pairs) got.push_back(p.id_b);
     std::sort(got.begin(), got.end());
     std::vector<int> want;
-    for (int i = 0; i < 500; ++i)
-      if (boxes[i].overlaps(query)) want.push_back(i);
+    for (int i = 0; i < static_cast<int>(scene.statics.size()); ++i) {
+      const StaticObject& o = scene.statics[i];
+      if (o.robot == kCrane) continue;  // the crane's own mast
+      if (signedDistance(probe, X, o.shape, o.X_WS).distance < 0.3) want.push_back(i);
+    }
     EXPECT_EQ(got, want);
+    found += static_cast<int>(got.size());
   }
+  EXPECT_GT(found, 50);
 }
 
 TEST(GroundDistance, MatchesSignedDistanceToALargeBox) {

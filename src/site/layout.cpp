@@ -9,36 +9,13 @@
 #include <fmt/format.h>
 
 #include "design/error.hpp"
+#include "geometry/polygon2d.hpp"
 #include "robot/data.hpp"
 #include "robot/kinematics.hpp"
 
 namespace baustelle {
 
 namespace {
-
-// Convex hull of 2-D points (Andrew's monotone chain), counter-clockwise, no collinear points.
-std::vector<Eigen::Vector2d> hull2d(std::vector<Eigen::Vector2d> p) {
-  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
-  if (p.size() < 3) return p;
-  const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a,
-                        const Eigen::Vector2d& b) {
-    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
-  };
-  std::vector<Eigen::Vector2d> h(2 * p.size());
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
-    h[k++] = p[i];
-  }
-  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
-    h[k++] = p[i - 1];
-  }
-  h.resize(k - 1);
-  return h;
-}
 
 Mat3 rotZ(double angle) { return Eigen::AngleAxisd(angle, Vec3::UnitZ()).toRotationMatrix(); }
 
@@ -127,7 +104,7 @@ Mat3 flatRestingRotation(const ConvexPolytope& polytope) {
   std::vector<Eigen::Vector2d> plan;
   plan.reserve(polytope.vertices.size());
   for (const Vec3& v : polytope.vertices) plan.push_back((R_down * v).head<2>());
-  const std::vector<Eigen::Vector2d> hull = hull2d(plan);
+  const std::vector<Eigen::Vector2d> hull = convexHull2d(plan);
   // The smallest enclosing rectangle has a side on a hull edge.
   double best_area = std::numeric_limits<double>::infinity(), best_angle = 0;
   Eigen::Vector2d best_size = Eigen::Vector2d::Zero();

@@ -30,8 +30,8 @@ ConvexPolytope convexHull(std::span<const Vec3> points) {
   qh_zero(qh, nullptr);
   char flags[] = "qhull Qs";
   FILE* null_err = std::fopen("/dev/null", "w");
-  const int code = qh_new_qhull(qh, 3, static_cast<int>(points.size()), coords.data(), False,
-                                flags, nullptr, null_err);
+  const int code = qh_new_qhull(qh, 3, static_cast<int>(points.size()), coords.data(), False, flags,
+                                nullptr, null_err);
   ConvexPolytope hull;
   if (code == 0) {
     std::vector<int> index_of(points.size(), -1);
@@ -156,8 +156,8 @@ ConvexityReport checkConvexity(const ConvexPolytope& poly, double tol) {
   const int nv = static_cast<int>(poly.vertices.size());
   if (nv < 4 || poly.faces.size() < 4) {
     r.degenerate = true;
-    r.problem = fmt::format("needs at least 4 vertices and 4 faces, has {} and {}", nv,
-                            poly.faces.size());
+    r.problem =
+        fmt::format("needs at least 4 vertices and 4 faces, has {} and {}", nv, poly.faces.size());
     return r;
   }
   for (const Vec3& v : poly.vertices) {
@@ -210,7 +210,8 @@ ConvexityReport checkConvexity(const ConvexPolytope& poly, double tol) {
       const double d = std::abs(n.dot(poly.vertices[i] - c));
       if (d > tol) {
         r.planar = false;
-        r.problem = fmt::format("face {} is not planar (vertex {} is {:.3g} m off its plane)", f, i, d);
+        r.problem =
+            fmt::format("face {} is not planar (vertex {} is {:.3g} m off its plane)", f, i, d);
         break;
       }
     }
@@ -219,7 +220,8 @@ ConvexityReport checkConvexity(const ConvexPolytope& poly, double tol) {
       const double d = n.dot(poly.vertices[i] - c);
       if (d > tol) {
         r.convex = false;
-        r.problem = fmt::format("not convex: vertex {} is {:.3g} m outside the plane of face {}", i, d, f);
+        r.problem =
+            fmt::format("not convex: vertex {} is {:.3g} m outside the plane of face {}", i, d, f);
         break;
       }
     }

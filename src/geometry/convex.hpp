@@ -58,11 +58,11 @@ Aabb boundingBox(const ConvexPolytope& poly, const Pose& X = Pose::Identity());
 
 /// Why a polytope is not a valid convex solid; empty when it is.
 struct ConvexityReport {
-  bool convex = true;     ///< every vertex behind (or on) every face plane
-  bool planar = true;     ///< every face's vertices on its plane
-  bool oriented = true;   ///< faces counter-clockwise from outside
+  bool convex = true;       ///< every vertex behind (or on) every face plane
+  bool planar = true;       ///< every face's vertices on its plane
+  bool oriented = true;     ///< faces counter-clockwise from outside
   bool degenerate = false;  ///< zero volume, a face with fewer than 3 vertices, bad index
-  std::string problem;    ///< first problem found, human-readable; empty when valid
+  std::string problem;      ///< first problem found, human-readable; empty when valid
   bool valid() const { return problem.empty(); }
 };
 /// Checks convexity, planarity and orientation with the absolute tolerance tol (metres).

@@ -2,10 +2,12 @@
 // with and without held parts, per feature and on the assembled NLP (optim's maxJacobianError).
 // Large margins make many collision pairs active, so the collision Jacobians are exercised.
 
+#include <algorithm>
+#include <cctype>
 #include <map>
 #include <random>
-#include <regex>
 #include <set>
+#include <sstream>
 
 #include <gtest/gtest.h>
 
@@ -16,10 +18,21 @@
 namespace baustelle::komo {
 namespace {
 
-// Feature name of an objective: its name without part ids and slice tags.
+// Feature name of an objective: its name without part ids, slice tags and details in
+// parentheses ("collision held P001 @3+1/4 (...)" -> "collision held"). No std::regex: GCC 12
+// warns inside it under the sanitizers.
 std::string featureOf(const std::string& objective) {
-  static const std::regex tags(R"(( P\d+)|( @\S+)|( \(.*\)))");
-  return std::regex_replace(objective, tags, "");
+  std::string name = objective.substr(0, objective.find(" ("));
+  std::istringstream words(name);
+  std::string word, out;
+  while (words >> word) {
+    const bool part_id =
+        word.size() > 1 && word[0] == 'P' && std::all_of(word.begin() + 1, word.end(), ::isdigit);
+    if (part_id || word[0] == '@') continue;
+    if (!out.empty()) out += ' ';
+    out += word;
+  }
+  return out;
 }
 
 Eigen::MatrixXd dense(const JacobianPattern& pattern, const Eigen::VectorXd& values, int rows,

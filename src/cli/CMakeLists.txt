@@ -8,3 +8,4 @@ foreach(module geometry design robot site collision stability logic optim komo m
     target_link_libraries(baustelle PRIVATE baustelle::${module})
   endif()
 endforeach()
+target_compile_definitions(baustelle PRIVATE BAUSTELLE_DATA_DIR="${PROJECT_SOURCE_DIR}/data")

@@ -5,6 +5,8 @@
 #include <CLI/CLI.hpp>
 
 #include <functional>
+#include <nlohmann/json.hpp>
+#include <string>
 
 namespace baustelle::cli {
 
@@ -22,5 +24,11 @@ int runGuarded(const std::function<int()>& body);
 /// Each group adds its subcommands; the callback stores the exit code in *exit_code.
 void addDesignCommands(CLI::App& app, int* exit_code);
 void addStabilityCommand(CLI::App& app, int* exit_code);
+void addSolveCommand(CLI::App& app, int* exit_code);
+
+/// Path of a shipped data file (data/...): $BAUSTELLE_DATA/relative if set, else the source tree.
+std::string dataPath(const std::string& relative);
+/// Writes doc to path atomically (a temporary file beside it, then rename).
+void writeJsonAtomically(const nlohmann::json& doc, const std::string& path);
 
 }  // namespace baustelle::cli

@@ -43,6 +43,7 @@ int main(int argc, char** argv) {
   int exit_code = kOk;
   addDesignCommands(app, &exit_code);
   addStabilityCommand(app, &exit_code);
+  addSolveCommand(app, &exit_code);
 
   app.parse_complete_callback([&] {
     auto logger = spdlog::stderr_color_mt("baustelle");

@@ -1,0 +1,119 @@
+// `baustelle solve`: one bound (P_pose, P_seq, P_full) for the skeleton that places given parts.
+#include <fmt/format.h>
+#include <spdlog/spdlog.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cli/command.hpp"
+#include "design/error.hpp"
+#include "design/io.hpp"
+#include "komo/solve_parts.hpp"
+#include "robot/urdf.hpp"
+
+namespace baustelle::cli {
+
+std::string dataPath(const std::string& relative) {
+  if (const char* dir = std::getenv("BAUSTELLE_DATA")) return std::string(dir) + "/" + relative;
+  return std::string(BAUSTELLE_DATA_DIR) + "/" + relative;
+}
+
+void writeJsonAtomically(const nlohmann::json& doc, const std::string& path) {
+  const std::filesystem::path target(path);
+  const std::filesystem::path temp = target.string() + ".tmp";
+  {
+    std::ofstream out(temp);
+    if (!out) throw InputError(path, "", "cannot write the file");
+    out << doc.dump(1) << "\n";
+    if (!out) throw InputError(path, "", "writing failed");
+  }
+  std::filesystem::rename(temp, target);
+}
+
+namespace {
+
+std::vector<std::string> splitIds(const std::string& text) {
+  std::vector<std::string> ids;
+  std::stringstream in(text);
+  std::string id;
+  while (std::getline(in, id, ',')) {
+    if (!id.empty()) ids.push_back(id);
+  }
+  return ids;
+}
+
+}  // namespace
+
+void addSolveCommand(CLI::App& app, int* exit_code) {
+  auto* cmd = app.add_subcommand(
+      "solve",
+      "solve one geometric bound for the skeleton (pick, liftUp, handover, place) of given parts.\n"
+      "Exit code 0: feasible and re-checked; 1: infeasible (the reason is printed); 2: bad input");
+  struct Args {
+    std::string design, parts, placed, bound = "seq", out;
+    std::string crane_urdf = dataPath("robots/crane.urdf");
+    std::string mobile_urdf = dataPath("robots/mobile.urdf");
+    uint64_t seed = 1;
+    bool json = false;
+    komo::SolvePartsOptions options;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("--design", a->design, "design file")->required();
+  cmd->add_option("--part", a->parts, "parts to place, comma-separated ids, in this order")
+      ->required();
+  cmd->add_option("--placed", a->placed, "parts already built, comma-separated ids");
+  cmd->add_option("--bound", a->bound, "pose | seq | full")->capture_default_str();
+  cmd->add_option("--seed", a->seed, "seed of the stochastic restarts")->capture_default_str();
+  cmd->add_option("--out", a->out,
+                  "write the report and solution (JSON, baustelle-solve version 1)");
+  cmd->add_option("--part-scale", a->options.site.part_scale,
+                  "scale of the parts about their centroid")
+      ->capture_default_str()
+      ->check(CLI::Range(0.1, 1.0));
+  cmd->add_option("--t-max-pose", a->options.bound.t_max_pose, "s: budget of P_pose with restarts")
+      ->capture_default_str();
+  cmd->add_option("--t-max-seq", a->options.bound.t_max_seq, "s: budget of P_seq with restarts")
+      ->capture_default_str();
+  cmd->add_option("--t-max-full", a->options.bound.t_max_full, "s: budget of P_full")
+      ->capture_default_str();
+  cmd->add_flag("!--no-restarts", a->options.bound.restarts, "disable stochastic restarts");
+  cmd->add_option("--crane-urdf", a->crane_urdf, "crane model")->capture_default_str();
+  cmd->add_option("--mobile-urdf", a->mobile_urdf, "mobile manipulator model")
+      ->capture_default_str();
+  cmd->add_flag("--json", a->json, "print the report as JSON");
+  cmd->callback([=] {
+    *exit_code = runGuarded([&] {
+      const komo::BoundKind bound = komo::parseBoundKind(a->bound);
+      const Design design = loadDesign(a->design);
+      const RobotModel crane = loadUrdf(a->crane_urdf);
+      const RobotModel mobile = loadUrdf(a->mobile_urdf);
+      const komo::SolveReport report =
+          komo::solveParts(design, crane, mobile, splitIds(a->parts), splitIds(a->placed), bound,
+                           a->options, a->seed);
+      nlohmann::json doc = komo::toJson(report);
+      doc["format"] = "baustelle-solve";
+      doc["version"] = 1;
+      doc["design"] = {{"name", design.name}, {"source", design.source}};
+      doc["seed"] = a->seed;
+      doc["part_scale"] = a->options.site.part_scale;
+      if (!a->out.empty()) writeJsonAtomically(doc, a->out);
+      if (a->json) {
+        doc.erase("solution");
+        std::printf("%s\n", doc.dump(2).c_str());
+      } else {
+        std::printf("%s: %s in %.3f s, %d restarts, %d solves, cost %.4g, violation %.2g\n",
+                    a->bound.c_str(), report.feasible ? "feasible" : "INFEASIBLE", report.seconds,
+                    report.restarts, report.solves, report.cost, report.violation);
+        std::printf("skeleton: %s\n", report.skeleton.c_str());
+        if (!report.feasible) std::printf("reason: %s\n", report.reason.c_str());
+      }
+      return report.feasible ? kOk : kNo;
+    });
+  });
+}
+
+}  // namespace baustelle::cli

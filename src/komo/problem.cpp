@@ -305,16 +305,18 @@ void KomoProblem::buildObjectives() {
     int f = 0;
     for (int k = 1; k < static_cast<int>(poly.faces.size()); ++k)
       if ((R_s * faceNormal(poly, k)).z() > (R_s * faceNormal(poly, f)).z()) f = k;
+    const Vec3 normal = faceNormal(poly, f);
     Objective& o = add(Type::kTouchFace, Block::kEquality, name, 3);
     o.grasp = g;
-    o.face_n = faceNormal(poly, f);
+    o.face_n = normal;
     o.face_c = faceCentroid(poly, f);
     addGraspCols(o, g);
     const std::vector<int>& face = poly.faces[f];
     const int ne = static_cast<int>(face.size());
+    // (o may dangle from here on: add() grows objectives_.)
     Objective& in = add(Type::kTouchFaceInside, Block::kInequality, name + " inside", ne);
     in.grasp = g;
-    in.face_n = o.face_n;
+    in.face_n = normal;
     for (int k = 0; k < ne; ++k) {
       const Vec3& a = poly.vertices[face[k]];
       const Vec3 m = (poly.vertices[face[(k + 1) % ne]] - a).cross(in.face_n).normalized();

@@ -80,7 +80,7 @@ void BM_PavilionTable(benchmark::State& state) {
       std::vector<double> time;
       int ok = 0, ok_first = 0, restarts = 0, n = 0;
     } pose, seq, full;
-    std::vector<double> ratio_pose, ratio_seq;
+    std::vector<double> ratio_pose, ratio_seq, recheck_full;
     int ipopt_pose_ok = 0, ipopt_seq_ok = 0, al_pose_ok = 0, al_seq_ok = 0, ipopt_n_seq = 0;
     std::printf("%-6s %6s | %-18s | %-18s | %-14s\n", "part", "z (m)", "P_pose (s, rst)",
                 "P_seq (s, rst)", "P_full (s)");
@@ -106,10 +106,11 @@ void BM_PavilionTable(benchmark::State& state) {
         f = solveFull(scene, skeleton, start, options, rng, &s);
         record(full, f);
       }
-      std::printf("%-6s %6.2f | %d %7.4f %4d     | %d %7.4f %4d     | %s %7.4f\n",
+      std::printf("%-6s %6.2f | %d %7.4f %4d     | %d %7.4f %4d     | %s %7.4f (re-check %.4f)\n",
                   w.design.parts[part].id.c_str(), w.design.parts[part].X_WP.translation().z(),
                   p.feasible, p.seconds, p.restarts, s.feasible, s.seconds, s.restarts,
-                  s.feasible ? (f.feasible ? "1" : "0") : "-", f.seconds);
+                  s.feasible ? (f.feasible ? "1" : "0") : "-", f.seconds, f.recheck_seconds);
+      if (s.feasible) recheck_full.push_back(f.recheck_seconds);
       // The same NLPs by Ipopt from the same initialisation (first solve, no restarts).
       for (const BoundKind kind : {BoundKind::kPose, BoundKind::kSequence}) {
         if (kind == BoundKind::kSequence && ipopt_n_seq >= 6) continue;  // Ipopt is slow here
@@ -153,6 +154,8 @@ void BM_PavilionTable(benchmark::State& state) {
     summary("P_pose", pose, "pose");
     summary("P_seq", seq, "seq");
     summary("P_full", full, "full");
+    std::printf("P_full re-check (400 samples): median %.4f s\n", quantile(recheck_full, 0.5));
+    state.counters["full_recheck_median_s"] = quantile(recheck_full, 0.5);
     std::printf(
         "Ipopt (same NLP, same start, first solve): P_pose time ratio ours/Ipopt median %.4f, "
         "success ours %d/%zu Ipopt %d/%zu; P_seq ratio median %.4f, success ours %d/%d Ipopt "

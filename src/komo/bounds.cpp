@@ -105,7 +105,9 @@ bool solveOnce(KomoProblem& problem, const Eigen::VectorXd& x, const BoundOption
     return false;
   }
   if (options.recheck) {
+    const Clock clock;
     out.recheck = recheckSolution(problem.scene(), out.solution, recheckOptions(options));
+    out.recheck_seconds += clock.seconds();
     out.rechecked = true;
     if (!out.recheck.ok) {
       out.reason = "re-check failed: " + out.recheck.summary();

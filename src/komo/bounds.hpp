@@ -68,15 +68,16 @@ struct BoundOptions {
 struct BoundResult {
   BoundKind kind = BoundKind::kPose;
   bool feasible = false;
-  std::string reason;     ///< why infeasible ("" when feasible)
-  double cost = 0;        ///< NLP cost of the returned solution
-  double violation = 0;   ///< max constraint violation of the returned solution
-  double seconds = 0;     ///< wall time of this bound (P_full: excluding the P_seq it ran)
-  int restarts = 0;       ///< restarts used (0 = the first solve succeeded)
-  int solves = 0;         ///< NLP solves
-  Solution solution;      ///< of the last solve (meaningful when feasible)
-  NlpResult last;         ///< the last NLP result
-  RecheckReport recheck;  ///< of the returned solution (when options.recheck)
+  std::string reason;          ///< why infeasible ("" when feasible)
+  double cost = 0;             ///< NLP cost of the returned solution
+  double violation = 0;        ///< max constraint violation of the returned solution
+  double seconds = 0;          ///< wall time of this bound (P_full: excluding the P_seq it ran)
+  double recheck_seconds = 0;  ///< of which spent in the re-checks
+  int restarts = 0;            ///< restarts used (0 = the first solve succeeded)
+  int solves = 0;              ///< NLP solves
+  Solution solution;           ///< of the last solve (meaningful when feasible)
+  NlpResult last;              ///< the last NLP result
+  RecheckReport recheck;       ///< of the returned solution (when options.recheck)
   bool rechecked = false;
 };
 

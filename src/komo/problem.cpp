@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 
 #include "geometry/distance.hpp"
+#include "geometry/polygon2d.hpp"
 #include "komo/so3.hpp"
 #include "robot/jacobian.hpp"
 #include "robot/kinematics.hpp"
@@ -33,30 +34,6 @@ Aabb inflated(const Aabb& box, double margin) {
   b.lo.array() -= margin;
   b.hi.array() += margin;
   return b;
-}
-
-// Convex hull of 2-D points, counter-clockwise (Andrew's monotone chain).
-std::vector<Eigen::Vector2d> hull2d(std::vector<Eigen::Vector2d> p) {
-  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
-  if (p.size() < 3) return p;
-  const auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a,
-                        const Eigen::Vector2d& b) {
-    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
-  };
-  std::vector<Eigen::Vector2d> h(2 * p.size());
-  std::size_t k = 0;
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
-    h[k++] = p[i];
-  }
-  for (std::size_t i = p.size() - 1, t = k + 1; i > 0; --i) {
-    while (k >= t && cross(h[k - 2], h[k - 1], p[i - 1]) <= 0) --k;
-    h[k++] = p[i - 1];
-  }
-  h.resize(k - 1);
-  return h;
 }
 
 }  // namespace
@@ -399,7 +376,7 @@ void KomoProblem::buildObjectives() {
       o.margin = options_.handover_margin;
       addSliceCols(o, e_ho, kCrane);
       addGraspCols(o, p.crane_grasp);
-      const std::vector<Eigen::Vector2d> hull = hull2d(plan);
+      const std::vector<Eigen::Vector2d> hull = convexHull2d(plan);
       std::vector<Eigen::Vector3d> planes;
       for (std::size_t e = 0; e < hull.size(); ++e) {
         const Eigen::Vector2d d = hull[(e + 1) % hull.size()] - hull[e];

@@ -30,7 +30,7 @@ if(BAUSTELLE_BUILD_TESTS)
 endif()
 
 # Modules in dependency order (STYLE.md): each depends only on those above it.
-foreach(module geometry design robot site collision stability logic optim komo motion planner plan report)
+foreach(module geometry design robot site collision stability logic optim komo motion planner verify report)
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${module}/CMakeLists.txt)
     add_subdirectory(src/${module})
   endif()

@@ -25,6 +25,9 @@ int runGuarded(const std::function<int()>& body);
 void addDesignCommands(CLI::App& app, int* exit_code);
 void addStabilityCommand(CLI::App& app, int* exit_code);
 void addSolveCommand(CLI::App& app, int* exit_code);
+void addPlanCommand(CLI::App& app, int* exit_code);     // plan_command.cpp
+void addVerifyCommands(CLI::App& app, int* exit_code);  // verify_command.cpp: verify, export
+void addReportCommand(CLI::App& app, int* exit_code);   // report_command.cpp
 
 /// Path of a shipped data file (data/...): $BAUSTELLE_DATA/relative if set, else the source tree.
 std::string dataPath(const std::string& relative);

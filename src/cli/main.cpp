@@ -44,6 +44,9 @@ int main(int argc, char** argv) {
   addDesignCommands(app, &exit_code);
   addStabilityCommand(app, &exit_code);
   addSolveCommand(app, &exit_code);
+  addPlanCommand(app, &exit_code);
+  addVerifyCommands(app, &exit_code);
+  addReportCommand(app, &exit_code);
 
   app.parse_complete_callback([&] {
     auto logger = spdlog::stderr_color_mt("baustelle");

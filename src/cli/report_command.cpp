@@ -1,0 +1,8 @@
+// Placeholder: the report subcommand group is being written (see the open issues).
+#include "cli/command.hpp"
+
+namespace baustelle::cli {
+
+void addReportCommand(CLI::App& /*app*/, int* /*exit_code*/) {}
+
+}  // namespace baustelle::cli

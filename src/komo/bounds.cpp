@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <memory>
+#include <stdexcept>
 
 #include <fmt/format.h>
 
@@ -181,6 +182,33 @@ BoundResult solveFull(const Scene& scene, const Skeleton& skeleton, const StartS
   out.seconds = clock.seconds();
   if (!out.feasible)
     out.reason = fmt::format("P_full infeasible in {:.3f} s: {}", out.seconds, out.reason);
+  return out;
+}
+
+BoundResult solveFullFrom(const Scene& scene, const Skeleton& skeleton, const StartState& start,
+                          const BoundOptions& options, const Solution& init) {
+  BoundResult out;
+  out.kind = BoundKind::kFull;
+  const Clock clock;
+  KomoProblem problem(scene, skeleton, start, BoundKind::kFull, options.komo);
+  if (init.kind != BoundKind::kFull || init.numSlices() != problem.numSlices() ||
+      static_cast<int>(init.grasps.size()) != problem.numGrasps())
+    throw std::invalid_argument("komo: solveFullFrom needs a P_full path of the skeleton");
+  Eigen::VectorXd x = Eigen::VectorXd::Zero(problem.dimension());
+  for (int g = 0; g < problem.numGrasps(); ++g) {
+    problem.setGraspNominal(g, init.grasps[g].X_HP.linear());
+    problem.setGraspPose(x, g, init.grasps[g].X_HP);
+  }
+  for (int r = 0; r < kNumRobots; ++r) {
+    if (init.q[r].empty()) continue;
+    for (int t = 0; t < problem.numSlices(); ++t) problem.setConfiguration(x, t, r, init.q[r][t]);
+  }
+  AugmentedLagrangianSolver al(options.solver);
+  out.feasible = solveOnce(problem, x, options, options.t_max_full, al, out);
+  out.seconds = clock.seconds();
+  if (!out.feasible)
+    out.reason =
+        fmt::format("P_full (from a path) infeasible in {:.3f} s: {}", out.seconds, out.reason);
   return out;
 }
 

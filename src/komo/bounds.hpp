@@ -95,6 +95,14 @@ BoundResult solveFull(const Scene& scene, const Skeleton& skeleton, const StartS
                       const BoundOptions& options, std::mt19937_64& rng,
                       const BoundResult* seq = nullptr);
 
+/// P_full initialised from a given path instead of from P_seq (e.g. a sampling-based planner's,
+/// motion/rrt.hpp): init must be a kFull solution of the same skeleton on the P_full time grid
+/// (options.komo.slices_per_phase slices per phase); its grasps become the grasps' nominals and
+/// initial values, its q every slice's initial value. Budget options.t_max_full, one solve, the
+/// re-check as for solveFull. Throws std::invalid_argument when init does not fit the problem.
+BoundResult solveFullFrom(const Scene& scene, const Skeleton& skeleton, const StartState& start,
+                          const BoundOptions& options, const Solution& init);
+
 /// Dispatches to the bound of kind.
 BoundResult solveBound(BoundKind kind, const Scene& scene, const Skeleton& skeleton,
                        const StartState& start, const BoundOptions& options, std::mt19937_64& rng);

@@ -1,0 +1,117 @@
+#include "verify/frames.hpp"
+
+#include <stdexcept>
+
+#include "robot/data.hpp"
+#include "robot/kinematics.hpp"
+
+namespace baustelle::verify {
+
+namespace {
+
+nlohmann::json vec(const Vec3& v) { return {v.x(), v.y(), v.z()}; }
+
+nlohmann::json shapeJson(const std::string& name, const std::string& owner, const Shape& shape) {
+  nlohmann::json j = {{"name", name}, {"owner", owner}, {"type", shapeKind(shape)}};
+  if (const auto* s = std::get_if<Sphere>(&shape)) {
+    j["radius"] = s->radius;
+  } else if (const auto* b = std::get_if<Box>(&shape)) {
+    j["size"] = vec(b->size);
+  } else if (const auto* c = std::get_if<Capsule>(&shape)) {
+    j["radius"] = c->radius;
+    j["length"] = c->length;
+  } else if (const auto* c = std::get_if<Cylinder>(&shape)) {
+    j["radius"] = c->radius;
+    j["length"] = c->length;
+  } else {
+    nlohmann::json vertices = nlohmann::json::array();
+    for (const Vec3& v : std::get<Convex>(shape).polytope->vertices) vertices.push_back(vec(v));
+    j["vertices"] = std::move(vertices);
+  }
+  return j;
+}
+
+}  // namespace
+
+nlohmann::json exportFrames(const PlanContext& c, const FramesOptions& options) {
+  if (options.stride < 1) throw std::invalid_argument("exportFrames: stride must be >= 1");
+  const int ns = c.numSamples();
+  const int n = c.numParts();
+  nlohmann::json shapes = nlohmann::json::array();
+  for (int r = 0; r < kNumRobots; ++r)
+    for (const CollisionBody& b : c.robots[r].model.bodies)
+      shapes.push_back(shapeJson(b.name, robotName(r), b.shape));
+  for (int p = 0; p < n; ++p)
+    shapes.push_back(
+        shapeJson(c.design.parts[p].id, "part:" + c.design.parts[p].id, c.part_shape[p]));
+
+  // Samples to export: every stride-th, the switches (subgoal ends, grasp ends, placements), the
+  // last.
+  std::vector<char> keep(ns, 0);
+  for (int i = 0; i < ns; i += options.stride) keep[i] = 1;
+  keep[ns - 1] = 1;
+  auto mark = [&](int i) {
+    if (i >= 0 && i < ns) keep[i] = 1;
+  };
+  for (const PlanSubgoal& s : c.subgoals) {
+    mark(s.begin);
+    mark(s.end);
+  }
+  for (const PlanGrasp& g : c.grasps) {
+    mark(g.begin);
+    mark(g.end);
+  }
+  for (const PlanPlacement& pl : c.placements) mark(pl.sample);
+
+  std::vector<int> placed_at(n, ns);  // sample of the (first) placement
+  for (const PlanPlacement& pl : c.placements)
+    if (pl.sample >= 0) placed_at[pl.part] = std::min(placed_at[pl.part], pl.sample);
+  std::vector<std::vector<const PlanGrasp*>> grasps(n);
+  for (const PlanGrasp& g : c.grasps)
+    if (g.begin >= 0 && g.end >= 0) grasps[g.part].push_back(&g);
+
+  std::array<RobotData, kNumRobots> data = {RobotData(c.robots[0].model),
+                                            RobotData(c.robots[1].model)};
+  nlohmann::json samples = nlohmann::json::array();
+  std::vector<nlohmann::json> previous;
+  for (int i = 0; i < ns; ++i) {
+    if (!keep[i]) continue;
+    std::vector<nlohmann::json> poses;
+    poses.reserve(shapes.size());
+    for (int r = 0; r < kNumRobots; ++r) {
+      data[r].X_WB = c.robots[r].X_WB;
+      forwardKinematics(c.robots[r].model, data[r], c.q[r][i]);
+      computeCollisionPoses(c.robots[r].model, data[r]);
+      for (const Pose& X : data[r].X_WS) poses.push_back(poseToJson(X));
+    }
+    for (int p = 0; p < n; ++p) {
+      const PlanGrasp* holder = nullptr;
+      for (const PlanGrasp* g : grasps[p])
+        if (g->begin <= i && i <= g->end) holder = g;  // the later one at a handover
+      Pose X = c.X_WP_stock[p];
+      if (holder != nullptr) {
+        X = framePose(data[holder->robot], c.robots[holder->robot].tool_frame) * holder->X_HP;
+      } else if (i >= placed_at[p] || !c.has_stock[p]) {
+        X = c.design.parts[p].X_WP;
+      }
+      poses.push_back(poseToJson(X));
+    }
+    nlohmann::json out = nlohmann::json::array();
+    for (std::size_t k = 0; k < poses.size(); ++k) {
+      if (options.only_moving && !previous.empty() && poses[k] == previous[k]) {
+        out.push_back(nullptr);
+      } else {
+        out.push_back(poses[k]);
+      }
+    }
+    samples.push_back({{"t", c.t[i]}, {"poses", std::move(out)}});
+    previous = std::move(poses);
+  }
+  return {{"format", "baustelle-frames"},
+          {"version", 1},
+          {"design", c.design.name},
+          {"shapes", std::move(shapes)},
+          {"samples", std::move(samples)}};
+}
+
+}  // namespace baustelle::verify

@@ -1,0 +1,100 @@
+#include "verify/frames.hpp"
+
+#include <gtest/gtest.h>
+
+#include "plan_fixture.hpp"
+#include "robot/kinematics.hpp"
+
+namespace baustelle::verify {
+namespace {
+
+Pose pose(const nlohmann::json& j) {
+  return makePose(Vec3(j[0], j[1], j[2]), Quat(j[3].get<double>(), j[4], j[5], j[6]));
+}
+
+double distance(const Pose& a, const Pose& b) {
+  return (a.translation() - b.translation()).norm() + rotationAngle(a.rotation(), b.rotation());
+}
+
+int shapeIndex(const nlohmann::json& frames, const std::string& name) {
+  const auto& shapes = frames["shapes"];
+  for (std::size_t k = 0; k < shapes.size(); ++k)
+    if (shapes[k]["name"] == name) return static_cast<int>(k);
+  ADD_FAILURE() << "no shape " << name;
+  return 0;
+}
+
+TEST(ExportFrames, PosesFollowTheGraspsAndStock) {
+  const PlanContext c =
+      planFromJson(test::pavilionPlan(), "fixture.plan.json", "", test::dataDir());
+  const nlohmann::json f = exportFrames(c);
+  EXPECT_EQ(f["format"], "baustelle-frames");
+  EXPECT_EQ(f["version"], 1);
+  const std::size_t bodies = c.crane.bodies.size() + c.mobile.bodies.size();
+  ASSERT_EQ(f["shapes"].size(), bodies + 376);
+  ASSERT_EQ(f["samples"].size(), static_cast<std::size_t>(c.numSamples()));
+  EXPECT_EQ(f["shapes"][0]["owner"], "crane");
+  EXPECT_EQ(f["shapes"][bodies]["owner"], "part:" + c.design.parts[0].id);
+  EXPECT_EQ(f["shapes"][bodies]["type"], "convex");
+
+  const int p364 = c.design.indexOf("P364");
+  const int k = shapeIndex(f, "P364");
+  const auto& first = f["samples"].front()["poses"][k];
+  const auto& last = f["samples"].back()["poses"][k];
+  EXPECT_LT(distance(pose(first), c.X_WP_stock[p364]), 1e-12);
+  // At the end it is at its target (to the planner's tolerance, placed from the grasp before).
+  EXPECT_LT(distance(pose(last), c.design.parts[p364].X_WP), 2e-3);
+  // The exported vertices are the scaled geometry: the extent of the shape is s times the
+  // design's.
+  const auto& vertices = f["shapes"][k]["vertices"];
+  ASSERT_EQ(vertices.size(), c.design.parts[p364].geometry.vertices.size());
+  const Vec3 v0(vertices[0][0], vertices[0][1], vertices[0][2]);
+  const Vec3 v1(vertices[1][0], vertices[1][1], vertices[1][2]);
+  const auto& g = c.design.parts[p364].geometry.vertices;
+  EXPECT_NEAR((v1 - v0).norm(), c.part_scale * (g[1] - g[0]).norm(), 1e-12);
+
+  // While the crane holds P364 its pose moves with the hook: the part's pose in the hook frame
+  // from the export's poses is the grasp's X_HP at every held sample.
+  const PlanGrasp* crane_grasp = nullptr;
+  for (const PlanGrasp& gr : c.grasps)
+    if (gr.part == p364 && gr.robot == kCrane) crane_grasp = &gr;
+  ASSERT_NE(crane_grasp, nullptr);
+  RobotData data(c.crane);
+  data.X_WB = c.robots[kCrane].X_WB;
+  for (int i = crane_grasp->begin; i < crane_grasp->end; i += 5) {  // at the end: the mobile's
+    forwardKinematics(c.crane, data, c.q[kCrane][i]);
+    const Pose X_WH = framePose(data, c.robots[kCrane].tool_frame);
+    const Pose X_WP = pose(f["samples"][i]["poses"][k]);
+    EXPECT_LT(distance(X_WH.inverse() * X_WP, crane_grasp->X_HP), 1e-7) << i;
+  }
+}
+
+TEST(ExportFrames, StrideKeepsSwitchesAndOnlyMovingNullsStillShapes) {
+  const PlanContext c =
+      planFromJson(test::pavilionPlan(), "fixture.plan.json", "", test::dataDir());
+  const nlohmann::json f = exportFrames(c, {.stride = 10, .only_moving = true});
+  const auto& samples = f["samples"];
+  EXPECT_LT(samples.size(), static_cast<std::size_t>(c.numSamples()) / 5);
+  std::vector<double> times;
+  for (const auto& s : samples) times.push_back(s["t"]);
+  auto kept = [&](double t) { return std::find(times.begin(), times.end(), t) != times.end(); };
+  for (const PlanGrasp& g : c.grasps) {
+    EXPECT_TRUE(kept(g.t_begin));
+    EXPECT_TRUE(kept(g.t_end));
+  }
+  for (const PlanPlacement& p : c.placements) EXPECT_TRUE(kept(p.t));
+  EXPECT_TRUE(kept(c.t.back()));
+  // A part that stays in the stock has a pose in the first sample and null afterwards.
+  const int k = shapeIndex(f, c.design.parts[0].id);
+  EXPECT_TRUE(samples[0]["poses"][k].is_array());
+  for (std::size_t i = 1; i < samples.size(); ++i) EXPECT_TRUE(samples[i]["poses"][k].is_null());
+  // The crane's slewing jib moves: some later samples list it.
+  int listed = 0;
+  const int jib = shapeIndex(f, "crane_jib/jib");
+  for (std::size_t i = 1; i < samples.size(); ++i) listed += samples[i]["poses"][jib].is_array();
+  EXPECT_GT(listed, 0);
+  EXPECT_THROW(exportFrames(c, {.stride = 0}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace baustelle::verify

@@ -1,0 +1,308 @@
+#include "verify/verify.hpp"
+
+#include <gtest/gtest.h>
+
+#include <algorithm>
+
+#include "design/error.hpp"
+#include "plan_fixture.hpp"
+#include "robot/kinematics.hpp"
+
+namespace baustelle::verify {
+namespace {
+
+using test::dataDir;
+using test::pavilionPlan;
+
+PlanContext context(const nlohmann::json& plan) {
+  return planFromJson(plan, "fixture.plan.json", "", dataDir());
+}
+
+VerifyOptions partialOptions() {
+  VerifyOptions o;
+  o.allow_incomplete = true;  // the fixture places 2 of the pavilion's 376 parts
+  o.stability = false;
+  return o;
+}
+
+// Violations of one kind, for assertions with readable failure output.
+std::vector<Violation> ofKind(const VerifyReport& r, const std::string& kind) {
+  std::vector<Violation> out;
+  for (const Violation& v : r.violations)
+    if (v.kind == kind) out.push_back(v);
+  return out;
+}
+
+bool mentions(const std::vector<Violation>& vs, const std::string& text) {
+  return std::any_of(vs.begin(), vs.end(), [&](const Violation& v) {
+    return v.parts.find(text) != std::string::npos || v.message.find(text) != std::string::npos;
+  });
+}
+
+// Index of the first sample at or after time t.
+int sampleIndex(const nlohmann::json& plan, double t) {
+  const auto& ts = plan["trajectory"]["t"];
+  for (std::size_t i = 0; i < ts.size(); ++i)
+    if (ts[i].get<double>() >= t - 1e-12) return static_cast<int>(i);
+  return -1;
+}
+
+// A sample of subgoal 1 before its first grasp (the mobile robot waits, P364 is placed).
+int idleSample(const nlohmann::json& plan) {
+  const double t0 = plan["subgoals"][1]["t_begin"].get<double>();
+  double pick = 1e30;
+  for (const auto& g : plan["grasps"])
+    if (g["part"] == "P347") pick = std::min(pick, g["t_begin"].get<double>());
+  const int a = sampleIndex(plan, t0), b = sampleIndex(plan, pick);
+  EXPECT_GT(b - a, 4);
+  return (a + b) / 2;
+}
+
+// The mobile robot's base x, y (its first two joints, in the root frame) that put the yaw axis
+// at world point p.
+Eigen::Vector2d mobileBaseAt(const PlanContext& c, const Vec3& p_W) {
+  const Vec3 p_B = c.robots[kMobile].X_WB.inverse() * p_W;
+  EXPECT_EQ(c.mobile.qName(0), "mobile_x");
+  EXPECT_EQ(c.mobile.qName(1), "mobile_y");
+  return p_B.head<2>();
+}
+
+TEST(VerifyPlan, RealPlanVerifies) {
+  const nlohmann::json plan = pavilionPlan();
+  const PlanContext c = context(plan);
+  EXPECT_EQ(c.numParts(), 376);
+  EXPECT_EQ(c.placements.size(), 2u);
+  EXPECT_EQ(c.grasps.size(), 4u);
+  const VerifyReport r = verifyPlan(c, partialOptions());
+  EXPECT_TRUE(r.ok) << toText(r);
+  EXPECT_EQ(r.parts_placed, 2);
+  EXPECT_EQ(r.samples, c.numSamples());
+  // The fine resolution checks more states than there are samples wherever anything is near.
+  EXPECT_GT(r.states_checked, r.samples);
+  EXPECT_GT(r.distance_queries, 0);
+  // Things touch at the picks and placements, so the smallest distance is about zero.
+  EXPECT_LT(r.min_distance, 0.01);
+  EXPECT_GT(r.min_distance, -1e-3);
+
+  // Without allow_incomplete the 374 parts left are violations.
+  VerifyOptions strict = partialOptions();
+  strict.allow_incomplete = false;
+  const VerifyReport s = verifyPlan(c, strict);
+  EXPECT_FALSE(s.ok);
+  EXPECT_EQ(s.num_violations, 374);
+  EXPECT_EQ(ofKind(s, "placement").size(), s.violations.size());
+  const nlohmann::json j = toJson(s);
+  EXPECT_EQ(j["num_violations"], 374);
+  EXPECT_EQ(j["violations"].size(), 50u);  // max_messages
+}
+
+TEST(VerifyPlan, CollisionOfATeleportedBaseWithAPlacedPart) {
+  nlohmann::json plan = pavilionPlan();
+  const PlanContext c0 = context(plan);
+  const int j = idleSample(plan);
+  const Vec3 target = c0.design.parts[c0.design.indexOf("P364")].X_WP.translation();
+  const Eigen::Vector2d xy = mobileBaseAt(c0, Vec3(target.x(), target.y(), 0));
+  plan["trajectory"]["mobile"][j][0] = xy.x();
+  plan["trajectory"]["mobile"][j][1] = xy.y();
+  const VerifyReport r = verifyPlan(context(plan), partialOptions());
+  EXPECT_FALSE(r.ok);
+  const auto collisions = ofKind(r, "collision");
+  EXPECT_TRUE(mentions(collisions, "P364")) << toText(r);
+  EXPECT_TRUE(mentions(collisions, "mobile/")) << toText(r);
+  EXPECT_FALSE(ofKind(r, "velocity").empty()) << toText(r);  // the jump is also too fast
+}
+
+TEST(VerifyPlan, CollisionBetweenSamplesIsFoundByInterpolation) {
+  // The base passes through the placed part between two samples that are both clear of it.
+  nlohmann::json plan = pavilionPlan();
+  const PlanContext c0 = context(plan);
+  const int j = idleSample(plan);
+  const Vec3 target = c0.design.parts[c0.design.indexOf("P364")].X_WP.translation();
+  for (const int k : {0, 1}) {
+    const double dx = k == 0 ? -4.0 : 4.0;
+    const Eigen::Vector2d xy = mobileBaseAt(c0, Vec3(target.x() + dx, target.y(), 0));
+    plan["trajectory"]["mobile"][j + k][0] = xy.x();
+    plan["trajectory"]["mobile"][j + k][1] = xy.y();
+  }
+  const PlanContext c = context(plan);
+  const VerifyReport r = verifyPlan(c, partialOptions());
+  const auto collisions = ofKind(r, "collision");
+  ASSERT_TRUE(mentions(collisions, "P364")) << toText(r);
+  for (const Violation& v : collisions)
+    if (v.parts.find("P364") != std::string::npos) {
+      EXPECT_GT(v.t, c.t[j]);
+      EXPECT_LT(v.t, c.t[j + 1]);
+    }
+}
+
+TEST(VerifyPlan, JointLimitAndTimeViolations) {
+  const nlohmann::json good = pavilionPlan();
+  const int j = idleSample(good);
+  {
+    nlohmann::json plan = good;
+    const double upper = plan["robots"]["crane"]["upper"][1].get<double>();  // the trolley
+    plan["trajectory"]["crane"][j][1] = upper + 0.5;
+    const VerifyReport r = verifyPlan(context(plan), partialOptions());
+    const auto limits = ofKind(r, "joint_limit");
+    ASSERT_EQ(limits.size(), 1u) << toText(r);
+    EXPECT_EQ(limits[0].parts, "crane/crane_trolley");
+    EXPECT_DOUBLE_EQ(limits[0].t, plan["trajectory"]["t"][j].get<double>());
+  }
+  {
+    nlohmann::json plan = good;  // a sample at the time of the one before
+    plan["trajectory"]["t"][j] = plan["trajectory"]["t"][j - 1];
+    const VerifyReport r = verifyPlan(context(plan), partialOptions());
+    EXPECT_FALSE(ofKind(r, "time").empty()) << toText(r);
+  }
+  {
+    nlohmann::json plan = good;  // the whole subgoal 1 squeezed into a tenth of its time
+    auto& t = plan["trajectory"]["t"];
+    const double t0 = plan["subgoals"][1]["t_begin"].get<double>();
+    for (auto& ti : t)
+      if (ti.get<double>() > t0) ti = t0 + 0.1 * (ti.get<double>() - t0);
+    // Keep the grasp, placement and subgoal times on the grid.
+    auto squeeze = [&](nlohmann::json& v) {
+      if (v.get<double>() > t0) v = t0 + 0.1 * (v.get<double>() - t0);
+    };
+    for (auto& g : plan["grasps"]) {
+      squeeze(g["t_begin"]);
+      squeeze(g["t_end"]);
+    }
+    for (auto& p : plan["placements"]) squeeze(p["t"]);
+    squeeze(plan["subgoals"][1]["t_end"]);
+    const VerifyReport r = verifyPlan(context(plan), partialOptions());
+    EXPECT_FALSE(ofKind(r, "velocity").empty()) << toText(r);
+    EXPECT_TRUE(ofKind(r, "time").empty()) << toText(r);
+    EXPECT_TRUE(ofKind(r, "grasp").empty()) << toText(r);
+  }
+}
+
+TEST(VerifyPlan, PlacementAndSupportViolations) {
+  const nlohmann::json good = pavilionPlan();
+  {
+    nlohmann::json plan = good;  // placed twice
+    nlohmann::json again = plan["placements"][1];
+    again["t"] = plan["trajectory"]["t"].back();
+    plan["placements"].push_back(again);
+    const VerifyReport r = verifyPlan(context(plan), partialOptions());
+    const auto v = ofKind(r, "placement");
+    ASSERT_EQ(v.size(), 1u) << toText(r);
+    EXPECT_EQ(v[0].parts, "P347");
+    EXPECT_NE(v[0].message.find("placed 2 times"), std::string::npos);
+  }
+  {
+    nlohmann::json plan = good;  // P364 never placed: P347 then has no support
+    plan["placements"].erase(0);
+    const PlanContext c = context(plan);
+    const int p364 = c.design.indexOf("P364"), p347 = c.design.indexOf("P347");
+    ASSERT_TRUE(c.design.parts[p364].ground);
+    ASSERT_FALSE(c.design.parts[p347].ground);
+    const auto& nb = c.design.neighbours[p347];
+    ASSERT_TRUE(std::find(nb.begin(), nb.end(), p364) != nb.end());
+    const VerifyReport r = verifyPlan(c, partialOptions());
+    const auto placement = ofKind(r, "placement");
+    ASSERT_EQ(placement.size(), 1u) << toText(r);
+    EXPECT_EQ(placement[0].parts, "P364");
+    const auto support = ofKind(r, "support");
+    ASSERT_EQ(support.size(), 1u) << toText(r);
+    EXPECT_EQ(support[0].parts, "P347");
+  }
+}
+
+TEST(VerifyPlan, GraspViolations) {
+  const nlohmann::json good = pavilionPlan();
+  auto graspOf = [](nlohmann::json& plan, const std::string& part, const std::string& robot) {
+    for (auto& g : plan["grasps"])
+      if (g["part"] == part && g["robot"] == robot) return &g;
+    ADD_FAILURE() << "no grasp of " << part << " by " << robot;
+    return &plan["grasps"][0];
+  };
+  {
+    nlohmann::json plan = good;  // the mobile robot grasps P364 5 cm off where the crane has it
+    auto& p = (*graspOf(plan, "P364", "mobile"))["p_HP"];
+    p[0] = p[0].get<double>() + 0.05;
+    const VerifyReport r = verifyPlan(context(plan), partialOptions());
+    const auto v = ofKind(r, "handover");
+    EXPECT_TRUE(mentions(v, "off by 50.0")) << toText(r);
+    EXPECT_TRUE(mentions(v, "mobile's tool is 49.")) << toText(r);
+    EXPECT_TRUE(mentions(ofKind(r, "target"), "P364")) << toText(r);
+  }
+  {
+    nlohmann::json plan = good;  // the stock pose 2 cm away from where the crane picks it
+    auto& stock = plan["site"]["stock"];
+    for (auto& s : stock)
+      if (s["part"] == "P347") s["X_WP"][2] = s["X_WP"][2].get<double>() + 0.02;
+    const VerifyReport r = verifyPlan(context(plan), partialOptions());
+    const auto v = ofKind(r, "pick");
+    ASSERT_EQ(v.size(), 1u) << toText(r);
+    EXPECT_EQ(v[0].parts, "P347, crane");
+  }
+  {
+    nlohmann::json plan = good;  // a gap between the crane's and the mobile robot's grasp
+    auto& g = *graspOf(plan, "P347", "crane");
+    const int k = sampleIndex(plan, g["t_end"].get<double>());
+    g["t_end"] = plan["trajectory"]["t"][k - 1];
+    const VerifyReport r = verifyPlan(context(plan), partialOptions());
+    EXPECT_TRUE(mentions(ofKind(r, "grasp"), "gap")) << toText(r);
+  }
+}
+
+TEST(VerifyPlan, StabilityReport) {
+  const PlanContext c = context(pavilionPlan());
+  VerifyOptions o = partialOptions();
+  o.stability = true;
+  const VerifyReport r = verifyPlan(c, o);
+  EXPECT_TRUE(r.stability_checked);
+  EXPECT_TRUE(r.ok) << toText(r);  // information only
+  o.require_stable = true;
+  const VerifyReport s = verifyPlan(c, o);
+  EXPECT_EQ(ofKind(s, "unstable").size(), s.unstable_steps.size());
+  EXPECT_EQ(s.ok, s.unstable_steps.empty());
+  for (const UnstableStep& u : s.unstable_steps) EXPECT_FALSE(u.unbalanced.empty());
+}
+
+TEST(LoadPlan, RejectsBadInputNamingThePath) {
+  const nlohmann::json good = pavilionPlan();
+  auto expectError = [&](nlohmann::json plan, const std::string& where) {
+    try {
+      context(plan);
+      ADD_FAILURE() << "no error for " << where;
+    } catch (const InputError& e) {
+      EXPECT_EQ(e.where(), where) << e.what();
+      EXPECT_EQ(e.file(), "fixture.plan.json");
+    }
+  };
+  {
+    nlohmann::json p = good;
+    p["version"] = 2;
+    expectError(p, "/version");
+  }
+  {
+    nlohmann::json p = good;
+    p.erase("grasps");
+    expectError(p, "");
+  }
+  {
+    nlohmann::json p = good;
+    p["design"]["hash"] = "fnv1a64:0000000000000000";
+    expectError(p, "/design/hash");
+  }
+  {
+    nlohmann::json p = good;
+    p["trajectory"]["crane"][3].erase(0);
+    expectError(p, "/trajectory/crane/3");
+  }
+  {
+    nlohmann::json p = good;
+    p["placements"][0]["part"] = "NOPE";
+    expectError(p, "/placements/0/part");
+  }
+  {
+    nlohmann::json p = good;
+    p["robots"]["mobile"]["joints"][2] = "wheel";
+    expectError(p, "/robots/mobile/joints/2");
+  }
+}
+
+}  // namespace
+}  // namespace baustelle::verify

@@ -9,17 +9,26 @@ packages=(
   coinor-libclp-dev coinor-libipopt-dev libglpk-dev
   nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libtbb-dev
   liburdfdom-dev libtinyobjloader-dev libgtest-dev libgmock-dev libbenchmark-dev
+  chromium
 )
+# Node.js (with npm) builds the report viewer. The base image has nodesource's nodejs 20, which
+# bundles npm; Debian's own nodejs needs its separate npm package.
+if ! command -v node >/dev/null; then packages+=(nodejs npm); elif ! command -v npm >/dev/null; then packages+=(npm); fi
 missing=()
 for p in "${packages[@]}"; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
 done
-if ((${#missing[@]} == 0)); then
-  exit 0
+if ((${#missing[@]} > 0)); then
+  echo "install-deps: installing ${missing[*]}"
+  sudo_cmd=()
+  if [[ $(id -u) -ne 0 ]]; then sudo_cmd=(sudo); fi
+  export DEBIAN_FRONTEND=noninteractive
+  "${sudo_cmd[@]}" apt-get update -qq
+  "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
 fi
-echo "install-deps: installing ${missing[*]}"
-sudo_cmd=()
-if [[ $(id -u) -ne 0 ]]; then sudo_cmd=(sudo); fi
-export DEBIAN_FRONTEND=noninteractive
-"${sudo_cmd[@]}" apt-get update -qq
-"${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}"
+# The viewer's npm packages, exactly as locked (a no-op when node_modules matches the lockfile).
+viewer=$(cd "$(dirname "$0")/.." && pwd)/viewer
+if [[ ! -f $viewer/node_modules/.package-lock.json || $viewer/package-lock.json -nt $viewer/node_modules/.package-lock.json ]]; then
+  echo "install-deps: npm ci in viewer/"
+  (cd "$viewer" && npm ci --prefer-offline --no-audit --no-fund --loglevel=error)
+fi

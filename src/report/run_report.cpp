@@ -1,0 +1,638 @@
+#include "report/run_report.hpp"
+
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <map>
+
+#include "design/error.hpp"
+#include "geometry/convex.hpp"
+#include "report/design_picture.hpp"
+#include "report/svg_chart.hpp"
+
+namespace baustelle {
+
+namespace {
+
+using nlohmann::json;
+
+const json& need(const json& j, const char* key, const std::string& file, const std::string& path) {
+  if (!j.is_object() || !j.contains(key))
+    throw InputError(file, path, fmt::format("missing key \"{}\"", key));
+  return j[key];
+}
+
+double number(const json& j, const std::string& file, const std::string& path) {
+  if (!j.is_number()) throw InputError(file, path, "expected a number");
+  return j.get<double>();
+}
+
+double numberOr(const json& j, const char* key, double fallback, const std::string& file,
+                const std::string& path) {
+  if (!j.is_object() || !j.contains(key) || j[key].is_null()) return fallback;
+  return number(j[key], file, path + "/" + key);
+}
+
+std::array<double, 7> poseArray(const json& j, const std::string& file, const std::string& path) {
+  if (!j.is_array() || j.size() != 7)
+    throw InputError(file, path, "expected a pose [x, y, z, qw, qx, qy, qz]");
+  std::array<double, 7> p{};
+  for (int i = 0; i < 7; ++i) p[i] = number(j[i], file, fmt::format("{}/{}", path, i));
+  const double n = std::sqrt(p[3] * p[3] + p[4] * p[4] + p[5] * p[5] + p[6] * p[6]);
+  if (!(std::abs(n - 1) < 1e-3))
+    throw InputError(file, path, "quaternion is not a unit quaternion");
+  return p;
+}
+
+std::array<double, 7> poseOf(const Pose& X) {
+  const Quat q(X.linear());
+  const Vec3 p = X.translation();
+  return {p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z()};
+}
+
+std::array<float, 7> toFloat(const std::array<double, 7>& p) {
+  std::array<float, 7> f{};
+  for (int i = 0; i < 7; ++i) f[i] = static_cast<float>(p[i]);
+  return f;
+}
+
+std::string formatSeconds(double s) {
+  return s < 10 ? fmt::format("{:.2f}", s) : fmt::format("{:.1f}", s);
+}
+
+void writeFileAtomically(const std::filesystem::path& target, const std::string& text) {
+  const std::filesystem::path temp =
+      target.parent_path() / (target.filename().string() + fmt::format(".tmp{}", ::getpid()));
+  {
+    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+    if (!out)
+      throw InputError(target.string(), "", fmt::format("cannot write: {}", std::strerror(errno)));
+    out << text;
+    out.close();
+    if (!out) {
+      std::error_code ignored;
+      std::filesystem::remove(temp, ignored);
+      throw InputError(target.string(), "", "cannot write (disk full?)");
+    }
+  }
+  std::error_code ec;
+  std::filesystem::rename(temp, target, ec);
+  if (ec) {
+    std::error_code ignored;
+    std::filesystem::remove(temp, ignored);
+    throw InputError(target.string(), "", fmt::format("cannot write: {}", ec.message()));
+  }
+}
+
+std::string replaceAll(std::string text, const std::string& marker, const std::string& with) {
+  for (size_t at = text.find(marker); at != std::string::npos;
+       at = text.find(marker, at + with.size()))
+    text.replace(at, marker.size(), with);
+  return text;
+}
+
+const std::array<const char*, 5> kBoundNames = {"Logic & P_stab", "P_pose", "P_seq", "P_full",
+                                                "P_RRT"};
+const std::array<const char*, 5> kBoundColours = {"#8c8c8c", "#0072b2", "#56b4e9", "#e69f00",
+                                                  "#d55e00"};
+
+}  // namespace
+
+RunData parseRun(const json& plan, const std::string& file) {
+  RunData run;
+  run.file = file;
+  if (!plan.is_object() || plan.value("format", "") != "baustelle-plan")
+    throw InputError(file, "/format", "not a plan file (format is not \"baustelle-plan\")");
+  run.complete = plan.value("complete", false);
+  const json& design = need(plan, "design", file, "");
+  run.design_name = design.value("name", "");
+  run.parts_total = static_cast<int>(numberOr(design, "parts", 0, file, "/design"));
+  if (plan.contains("options") && plan["options"].is_object()) {
+    const json& o = plan["options"];
+    if (o.contains("psi") && o["psi"].is_string()) run.psi = o["psi"].get<std::string>();
+    for (const char* key : {"n-max", "n_max", "nmax"}) {
+      if (o.contains(key) && o[key].is_number_integer()) run.n_max = o[key].get<int>();
+    }
+  }
+  run.label = !run.psi.empty() || run.n_max >= 0
+                  ? fmt::format("\u03c8={}, n_max={}", run.psi.empty() ? "?" : run.psi,
+                                run.n_max >= 0 ? std::to_string(run.n_max) : "?")
+                  : std::filesystem::path(file).stem().string();
+
+  const json& subgoals = need(plan, "subgoals", file, "");
+  if (!subgoals.is_array()) throw InputError(file, "/subgoals", "expected an array");
+  for (size_t i = 0; i < subgoals.size(); ++i) {
+    const json& g = subgoals[i];
+    const std::string path = fmt::format("/subgoals/{}", i);
+    SubgoalStats s;
+    s.index = static_cast<int>(numberOr(g, "index", static_cast<double>(i), file, path));
+    s.n_h = static_cast<int>(number(need(g, "n_h", file, path), file, path + "/n_h"));
+    const json& parts = need(g, "parts", file, path);
+    if (!parts.is_array()) throw InputError(file, path + "/parts", "expected an array of ids");
+    for (const json& p : parts) {
+      if (!p.is_string()) throw InputError(file, path + "/parts", "part ids must be strings");
+      s.parts.push_back(p.get<std::string>());
+    }
+    s.t_begin = numberOr(g, "t_begin", 0, file, path);
+    s.t_end = numberOr(g, "t_end", s.t_begin, file, path);
+    s.bound_used = g.value("bound_used", "");
+    if (g.contains("psi") && g["psi"].is_number()) s.psi = g["psi"].get<double>();
+    if (g.contains("seconds") && g["seconds"].is_object()) {
+      double sum = 0;
+      for (size_t b = 0; b < kBoundKeys.size(); ++b) {
+        s.seconds[b] = numberOr(g["seconds"], kBoundKeys[b], 0, file, path + "/seconds");
+        sum += s.seconds[b];
+      }
+      s.total_seconds = numberOr(g["seconds"], "total", sum, file, path + "/seconds");
+    }
+    run.subgoals.push_back(std::move(s));
+  }
+  const json& placements = need(plan, "placements", file, "");
+  if (!placements.is_array()) throw InputError(file, "/placements", "expected an array");
+  for (size_t i = 0; i < placements.size(); ++i) {
+    const json& p = placements[i];
+    const std::string path = fmt::format("/placements/{}", i);
+    const json& part = need(p, "part", file, path);
+    if (!part.is_string()) throw InputError(file, path + "/part", "expected a part id");
+    run.placement_part.push_back(part.get<std::string>());
+    run.placement_t.push_back(number(need(p, "t", file, path), file, path + "/t"));
+    run.placement_subgoal.push_back(static_cast<int>(numberOr(p, "subgoal", -1, file, path)));
+  }
+  if (plan.contains("statistics") && plan["statistics"].is_object()) {
+    const json& st = plan["statistics"];
+    run.restarts_percent = numberOr(st, "nlp_restarted_percent", 0, file, "/statistics");
+    run.rrt_percent = numberOr(st, "rrt_percent", 0, file, "/statistics");
+    if (st.contains("seconds") && st["seconds"].is_object()) {
+      const std::array<const char*, 5> keys = {"logic_stab", "pose", "seq", "rrt_full", "total"};
+      for (size_t k = 0; k < keys.size(); ++k)
+        run.table_seconds[k] = numberOr(st["seconds"], keys[k], 0, file, "/statistics/seconds");
+    }
+  }
+  return run;
+}
+
+const std::vector<ReferenceRow>& referenceTable() {
+  // Hartmann, Oguz, Driess, Toussaint, Menges, IROS 2020, Table I.
+  static const std::vector<ReferenceRow> rows = {
+      {"statics", 1, 10.0, 33.4, 3.81, 0.09, 0.79, 0.83, 5.5},
+      {"statics", 2, 22.3, 64.3, 2.87, 0.07, 2.54, 1.40, 6.9},
+      {"statics", 3, 25.9, 77.4, 2.70, 0.07, 3.88, 1.53, 8.2},
+      {"neighbors", 1, 17.9, 42.3, 0.02, 0.12, 1.03, 1.21, 2.4},
+      {"neighbors", 2, 28.7, 65.1, 0.01, 0.09, 3.42, 1.71, 5.2},
+      {"neighbors", 3, 29.2, 75.1, 0.01, 0.07, 3.95, 1.70, 5.7},
+      {"neighbors", 4, 30.7, 80.8, 0.27, 0.07, 4.22, 1.63, 6.2},
+  };
+  return rows;
+}
+
+void comparisonTable(const std::vector<RunData>& runs, std::vector<std::string>& header,
+                     std::vector<std::vector<std::string>>& rows) {
+  header = {"run",    "\u03c8", "n_max",          "% restarts", "% RRT", "Logic & P_stab",
+            "P_pose", "P_seq",  "P_RRT & P_full", "total",      "unit"};
+  rows.clear();
+  std::vector<const RunData*> sorted;
+  for (const RunData& r : runs) sorted.push_back(&r);
+  std::stable_sort(sorted.begin(), sorted.end(), [](const RunData* a, const RunData* b) {
+    return std::tie(a->psi, a->n_max) < std::tie(b->psi, b->n_max);
+  });
+  for (const RunData* r : sorted) {
+    std::vector<std::string> row = {
+        std::filesystem::path(r->file).stem().string(), r->psi.empty() ? "\u2013" : r->psi,
+        r->n_max >= 0 ? std::to_string(r->n_max) : "\u2013",
+        fmt::format("{:.1f}", r->restarts_percent), fmt::format("{:.1f}", r->rrt_percent)};
+    for (double s : r->table_seconds) row.push_back(formatSeconds(s));
+    row.push_back("s");
+    rows.push_back(std::move(row));
+  }
+  for (const ReferenceRow& ref : referenceTable()) {
+    rows.push_back({"ref:paper", ref.psi, std::to_string(ref.n_max),
+                    fmt::format("{:.1f}", ref.restarts_pct), fmt::format("{:.1f}", ref.rrt_pct),
+                    fmt::format("{:.2f}", ref.logic_and_stab_h), fmt::format("{:.2f}", ref.pose_h),
+                    fmt::format("{:.2f}", ref.seq_h), fmt::format("{:.2f}", ref.rrt_and_full_h),
+                    fmt::format("{:.1f}", ref.total_h), "h"});
+  }
+}
+
+std::vector<Figure> runFigures(const std::vector<RunData>& runs,
+                               const std::vector<const Design*>& designs) {
+  if (designs.size() != runs.size())
+    throw std::invalid_argument("runFigures: one design per run expected");
+  std::vector<Figure> figures;
+  const bool several = runs.size() > 1;
+  auto suffix = [&](size_t k) { return several ? fmt::format("_{}", k + 1) : std::string(); };
+
+  for (size_t k = 0; k < runs.size(); ++k) {
+    const RunData& run = runs[k];
+    const Design& design = *designs[k];
+    std::vector<double> values(design.size(), 1.0);
+    const int placed = static_cast<int>(run.placement_part.size());
+    for (int s = 0; s < placed; ++s) {
+      const int i = design.indexOf(run.placement_part[s]);
+      if (i < 0)
+        throw InputError(
+            run.file, fmt::format("/placements/{}/part", s),
+            fmt::format("no part \"{}\" in design {}", run.placement_part[s], design.name));
+      values[i] = placed > 1 ? static_cast<double>(s) / (placed - 1) : 0.0;
+    }
+    DesignPictureOptions options;
+    options.part_values = values;
+    options.width = several ? 1000 : 1400;
+    options.title =
+        fmt::format("{}: placement order ({} of {} parts)", run.label, placed, design.size());
+    figures.push_back(
+        {"sequence" + suffix(k) + ".svg",
+         fmt::format("{}: placement order, dark (first) to light (last), in plan "
+                     "and oblique view{}.",
+                     run.label, placed < design.size() ? "; unplaced parts are lightest" : ""),
+         designSvg(design, options)});
+  }
+
+  // n_h over the run, and cumulative time over parts placed.
+  std::vector<ChartSeries> horizon, cumulative;
+  for (size_t k = 0; k < runs.size(); ++k) {
+    const RunData& run = runs[k];
+    ChartSeries h{run.label, {}, {}, paletteColour(static_cast<int>(k)), true};
+    ChartSeries c{run.label, {0}, {0}, paletteColour(static_cast<int>(k)), false};
+    double placed = 0, seconds = 0;
+    for (const SubgoalStats& s : run.subgoals) {
+      h.x.push_back(placed);
+      h.y.push_back(s.n_h);
+      placed += static_cast<double>(s.parts.size());
+      seconds += s.total_seconds;
+      c.x.push_back(placed);
+      c.y.push_back(seconds);
+    }
+    if (!run.subgoals.empty()) {
+      h.x.push_back(placed);
+      h.y.push_back(run.subgoals.back().n_h);
+    }
+    horizon.push_back(std::move(h));
+    cumulative.push_back(std::move(c));
+  }
+  figures.push_back({"horizon.svg",
+                     "Horizon n_h of each committed subgoal over the run (parts placed before it).",
+                     lineChartSvg({"Horizon n_h over the run", "parts placed", "n_h"}, horizon)});
+  figures.push_back({"cumulative_time.svg",
+                     "Cumulative planning time (wall clock) over parts placed.",
+                     lineChartSvg({"Cumulative planning time", "parts placed", "s"}, cumulative)});
+
+  for (size_t k = 0; k < runs.size(); ++k) {
+    std::vector<std::vector<double>> bars;
+    for (const SubgoalStats& s : runs[k].subgoals)
+      bars.emplace_back(s.seconds.begin(), s.seconds.end());
+    figures.push_back(
+        {"bound_time" + suffix(k) + ".svg",
+         fmt::format("{}: time per bound for each subgoal, stacked (wall clock).", runs[k].label),
+         stackedBarChartSvg({fmt::format("{}: time per bound", runs[k].label), "subgoal", "s"},
+                            {kBoundNames.begin(), kBoundNames.end()},
+                            {kBoundColours.begin(), kBoundColours.end()}, bars)});
+  }
+
+  std::vector<std::string> groups;
+  std::vector<std::vector<double>> shares;
+  for (const RunData& r : runs) {
+    groups.push_back(r.label);
+    shares.push_back({r.restarts_percent, r.rrt_percent});
+  }
+  ChartFrame share_frame{"Restarts and RRT use", "", "%"};
+  share_frame.width = std::max(420, 160 * static_cast<int>(runs.size()) + 120);
+  figures.push_back({"shares.svg",
+                     "Share of P_pose/P_seq instances that needed a restart, and of committed "
+                     "subgoals whose path came from P_RRT.",
+                     groupedBarChartSvg(share_frame, groups,
+                                        {"% restarts (P_pose, P_seq)", "% RRT (motion problems)"},
+                                        {"#0072b2", "#d55e00"}, shares)});
+
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  comparisonTable(runs, header, rows);
+  figures.push_back({"table.svg",
+                     "Time usage: these runs (s) and the reference paper's Table I (grey, hours, "
+                     "376-part BUGA pavilion on one Xeon core).",
+                     tableSvg("Time usage per run and reference", header, rows)});
+  return figures;
+}
+
+Replay replayFromFrames(const json& frames, const std::string& file) {
+  if (!frames.is_object() || frames.value("format", "") != "baustelle-frames")
+    throw InputError(file, "/format", "not a frames export (format is not \"baustelle-frames\")");
+  Replay r;
+  r.shapes = need(frames, "shapes", file, "");
+  if (!r.shapes.is_array()) throw InputError(file, "/shapes", "expected an array");
+  const size_t n = r.shapes.size();
+  for (size_t i = 0; i < n; ++i) {
+    const json& s = r.shapes[i];
+    const std::string path = fmt::format("/shapes/{}", i);
+    if (!need(s, "owner", file, path).is_string() || !need(s, "type", file, path).is_string())
+      throw InputError(file, path, "owner and type must be strings");
+  }
+  const json& samples = need(frames, "samples", file, "");
+  if (!samples.is_array() || samples.empty())
+    throw InputError(file, "/samples", "expected a non-empty array");
+  r.keys.assign(n, {});
+  std::vector<std::array<float, 7>> current(n);
+  std::vector<char> seen(n, 0);
+  for (size_t k = 0; k < samples.size(); ++k) {
+    const std::string path = fmt::format("/samples/{}", k);
+    const double t = number(need(samples[k], "t", file, path), file, path + "/t");
+    if (!r.times.empty() && !(t > r.times.back()))
+      throw InputError(file, path + "/t", "sample times must increase strictly");
+    r.times.push_back(t);
+    const json& poses = need(samples[k], "poses", file, path);
+    if (!poses.is_array() || poses.size() != n)
+      throw InputError(file, path + "/poses", fmt::format("expected {} poses (one per shape)", n));
+    const int ki = static_cast<int>(k);
+    for (size_t i = 0; i < n; ++i) {
+      if (poses[i].is_null()) continue;
+      const std::array<float, 7> p =
+          toFloat(poseArray(poses[i], file, fmt::format("{}/poses/{}", path, i)));
+      auto& keys = r.keys[i];
+      if (!seen[i]) {
+        seen[i] = 1;
+        keys.emplace_back(ki, p);
+      } else if (p != current[i]) {
+        // Close the constant stretch so that interpolation does not start moving early.
+        if (keys.back().first != ki - 1) keys.emplace_back(ki - 1, current[i]);
+        keys.emplace_back(ki, p);
+      }
+      current[i] = p;
+    }
+  }
+  for (size_t i = 0; i < n; ++i) {
+    if (!seen[i])
+      throw InputError(file, fmt::format("/shapes/{}", i), "shape has no pose in any sample");
+  }
+  return r;
+}
+
+Replay replayFromPlan(const json& plan, const std::string& file, const Design& design) {
+  const int n = design.size();
+  const double scale =
+      plan.contains("site") ? numberOr(plan["site"], "part_scale", 1, file, "/site") : 1;
+  std::vector<std::array<double, 7>> stock(n);
+  for (int i = 0; i < n; ++i) stock[i] = poseOf(design.parts[i].X_WP);
+  if (plan.contains("site") && plan["site"].contains("stock")) {
+    const json& st = plan["site"]["stock"];
+    for (size_t k = 0; k < st.size(); ++k) {
+      const std::string path = fmt::format("/site/stock/{}", k);
+      const int i = design.indexOf(st[k].value("part", ""));
+      if (i < 0) throw InputError(file, path + "/part", "no such part in the design");
+      stock[i] = poseArray(need(st[k], "X_WP", file, path), file, path + "/X_WP");
+    }
+  }
+  std::vector<double> pick(n, -1), place(n, -1);
+  if (plan.contains("grasps") && plan["grasps"].is_array()) {
+    for (size_t k = 0; k < plan["grasps"].size(); ++k) {
+      const json& g = plan["grasps"][k];
+      const std::string path = fmt::format("/grasps/{}", k);
+      const int i = design.indexOf(g.value("part", ""));
+      if (i < 0) throw InputError(file, path + "/part", "no such part in the design");
+      const double t = number(need(g, "t_begin", file, path), file, path + "/t_begin");
+      if (pick[i] < 0 || t < pick[i]) pick[i] = t;
+    }
+  }
+  const json& placements = need(plan, "placements", file, "");
+  for (size_t k = 0; k < placements.size(); ++k) {
+    const std::string path = fmt::format("/placements/{}", k);
+    const int i = design.indexOf(placements[k].value("part", ""));
+    if (i < 0) throw InputError(file, path + "/part", "no such part in the design");
+    place[i] = number(need(placements[k], "t", file, path), file, path + "/t");
+  }
+  // Key times per part, then one shared grid.
+  constexpr int kSlices = 12;
+  std::vector<std::vector<std::pair<double, std::array<double, 7>>>> timed(n);
+  std::vector<double> grid = {0};
+  for (int i = 0; i < n; ++i) {
+    const std::array<double, 7> target = poseOf(design.parts[i].X_WP);
+    timed[i].push_back({0, stock[i]});
+    if (place[i] < 0) continue;
+    const double t0 = pick[i] >= 0 && pick[i] < place[i] ? pick[i] : std::max(0.0, place[i] - 1);
+    const Vec3 a(stock[i][0], stock[i][1], stock[i][2]), b(target[0], target[1], target[2]);
+    const Quat qa(stock[i][3], stock[i][4], stock[i][5], stock[i][6]);
+    const Quat qb(target[3], target[4], target[5], target[6]);
+    const double lift = 0.3 * (b - a).norm() + 1.0;
+    for (int s = 0; s <= kSlices; ++s) {
+      const double f = static_cast<double>(s) / kSlices;
+      const Vec3 p = a + f * (b - a) + Vec3(0, 0, 4 * lift * f * (1 - f));
+      const Quat q = qa.slerp(f, qb);
+      timed[i].push_back(
+          {t0 + f * (place[i] - t0), {p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z()}});
+    }
+  }
+  for (const auto& keys : timed)
+    for (const auto& [t, p] : keys) grid.push_back(t);
+  std::sort(grid.begin(), grid.end());
+  grid.erase(std::unique(grid.begin(), grid.end()), grid.end());
+  Replay r;
+  r.times = grid;
+  r.shapes = json::array();
+  r.keys.resize(n);
+  for (int i = 0; i < n; ++i) {
+    const Part& part = design.parts[i];
+    const Vec3 c = volumeCentroid(part.geometry);
+    json vertices = json::array();
+    for (const Vec3& v : part.geometry.vertices) {
+      const Vec3 w = c + scale * (v - c);
+      vertices.push_back({w.x(), w.y(), w.z()});
+    }
+    r.shapes.push_back({{"name", part.id},
+                        {"owner", "part:" + part.id},
+                        {"type", "convex"},
+                        {"vertices", vertices}});
+    for (const auto& [t, p] : timed[i]) {
+      const int k = static_cast<int>(std::lower_bound(grid.begin(), grid.end(), t) - grid.begin());
+      if (!r.keys[i].empty() && r.keys[i].back().first == k) continue;
+      r.keys[i].emplace_back(k, toFloat(p));
+    }
+  }
+  return r;
+}
+
+json viewerData(const RunData& run, const Design& design, const Replay& replay,
+                const std::vector<std::optional<bool>>& stable) {
+  std::vector<int32_t> key_sample;
+  std::vector<float> key_pose;
+  std::vector<int> begin = {0};
+  for (const auto& keys : replay.keys) {
+    for (const auto& [k, p] : keys) {
+      key_sample.push_back(k);
+      key_pose.insert(key_pose.end(), p.begin(), p.end());
+    }
+    begin.push_back(static_cast<int>(key_sample.size()));
+  }
+  std::map<std::string, int> shape_of_part;
+  for (size_t s = 0; s < replay.shapes.size(); ++s) {
+    const std::string owner = replay.shapes[s].value("owner", "");
+    if (owner.rfind("part:", 0) == 0) shape_of_part[owner.substr(5)] = static_cast<int>(s);
+  }
+  std::map<int, const SubgoalStats*> subgoal;
+  for (const SubgoalStats& s : run.subgoals) subgoal[s.index] = &s;
+  std::map<std::string, int> step_of;
+  for (size_t s = 0; s < run.placement_part.size(); ++s)
+    step_of[run.placement_part[s]] = static_cast<int>(s);
+
+  json parts = json::array();
+  for (const Part& part : design.parts) {
+    json p = {{"id", part.id},      {"step", -1},       {"t", nullptr},
+              {"subgoal", nullptr}, {"n_h", nullptr},   {"psi", nullptr},
+              {"stable", nullptr},  {"bound", nullptr}, {"ground", part.ground}};
+    const auto shape = shape_of_part.find(part.id);
+    p["shape"] = shape == shape_of_part.end() ? -1 : shape->second;
+    p["target"] = poseOf(part.X_WP);
+    const auto step = step_of.find(part.id);
+    if (step != step_of.end()) {
+      const int s = step->second;
+      p["step"] = s;
+      p["t"] = run.placement_t[s];
+      const auto g = subgoal.find(run.placement_subgoal[s]);
+      if (g != subgoal.end()) {
+        p["subgoal"] = g->first;
+        p["n_h"] = g->second->n_h;
+        if (g->second->psi) p["psi"] = *g->second->psi;
+        if (!g->second->bound_used.empty()) p["bound"] = g->second->bound_used;
+      }
+      if (s < static_cast<int>(stable.size()) && stable[s]) p["stable"] = *stable[s];
+    }
+    parts.push_back(std::move(p));
+  }
+  json subgoals = json::array();
+  for (const SubgoalStats& s : run.subgoals) {
+    subgoals.push_back({{"index", s.index},
+                        {"n_h", s.n_h},
+                        {"parts", s.parts},
+                        {"t_begin", s.t_begin},
+                        {"t_end", s.t_end},
+                        {"bound_used", s.bound_used},
+                        {"psi", s.psi ? json(*s.psi) : json(nullptr)}});
+  }
+  return {{"format", "baustelle-viewer-data"},
+          {"version", 1},
+          {"title", run.label},
+          {"design", design.name},
+          {"psi", run.psi},
+          {"shapes", replay.shapes},
+          {"times", base64(replay.times.data(), replay.times.size() * sizeof(double))},
+          {"track_begin", begin},
+          {"key_sample", base64(key_sample.data(), key_sample.size() * sizeof(int32_t))},
+          {"key_pose", base64(key_pose.data(), key_pose.size() * sizeof(float))},
+          {"parts", parts},
+          {"subgoals", subgoals}};
+}
+
+void writeReport(const std::string& out_dir, const std::string& template_html,
+                 const ReportPage& page, const json& viewer_data) {
+  for (const char* marker : {"<!--BAUSTELLE_TITLE-->", "<!--BAUSTELLE_FIGURES-->"}) {
+    if (template_html.find(marker) == std::string::npos)
+      throw InputError("viewer template", "", fmt::format("lacks the marker {}", marker));
+  }
+  std::error_code ec;
+  std::filesystem::create_directories(out_dir, ec);
+  if (ec) throw InputError(out_dir, "", fmt::format("cannot create the folder: {}", ec.message()));
+  const std::filesystem::path dir(out_dir);
+
+  std::string body;
+  auto figureHtml = [](const Figure& f) {
+    return fmt::format(
+        "<figure id=\"fig-{}\">\n{}<figcaption>{} <a href=\"{}\">{}</a></figcaption>\n</figure>\n",
+        std::filesystem::path(f.file).stem().string(), f.svg, escapeXmlText(f.caption), f.file,
+        f.file);
+  };
+  auto section = [&](const std::string& title, const std::string& prefix, bool side) {
+    std::string inner;
+    for (const Figure& f : page.figures) {
+      if (f.file.rfind(prefix, 0) == 0) inner += figureHtml(f);
+    }
+    if (inner.empty()) return;
+    body += fmt::format("<section>\n<h2>{}</h2>\n{}{}{}</section>\n", title,
+                        side ? "<div class=\"side\">\n" : "", inner, side ? "</div>\n" : "");
+  };
+  section("Placement order", "sequence", true);
+  section("Horizon over the run", "horizon", false);
+  section("Time per bound", "bound_time", false);
+  section("Cumulative time", "cumulative_time", false);
+  section("Restarts and RRT", "shares", false);
+  std::string table = "<table class=\"stats\" id=\"comparison\">\n<tr>";
+  for (const std::string& h : page.table_header) table += "<th>" + escapeXmlText(h) + "</th>";
+  table += "</tr>\n";
+  for (const auto& row : page.table_rows) {
+    const bool ref = !row.empty() && row[0].rfind("ref:", 0) == 0;
+    table += ref ? "<tr class=\"ref\">" : "<tr>";
+    for (const std::string& c : row)
+      table += "<td>" + escapeXmlText(c.rfind("ref:", 0) == 0 ? c.substr(4) : c) + "</td>";
+    table += "</tr>\n";
+  }
+  table += "</table>\n";
+  body += fmt::format(
+      "<section>\n<h2>Time usage, compared with the reference paper</h2>\n{}<p class=\"sub\">Rows "
+      "\u03c8 \u00d7 n_max. Ours: wall-clock seconds on this machine; paper (grey): hours on one "
+      "Xeon Gold 6148 core, 376-part BUGA pavilion, mean over seeds (Hartmann et al., IROS 2020, "
+      "Table I). Also as <a href=\"table.svg\">table.svg</a>.</p>\n</section>\n",
+      table);
+
+  std::string html = template_html;
+  html = replaceAll(html, "<!--BAUSTELLE_TITLE-->", escapeXmlText(page.title));
+  std::string subtitle = escapeXmlText(page.subtitle);
+  if (!page.note.empty()) subtitle += " <b>" + escapeXmlText(page.note) + "</b>";
+  html = replaceAll(html, "<!--BAUSTELLE_SUBTITLE-->", subtitle);
+  html = replaceAll(html, "<!--BAUSTELLE_FIGURES-->", body);
+
+  for (const Figure& f : page.figures) writeFileAtomically(dir / f.file, f.svg);
+  writeFileAtomically(dir / "data.js", "window.BAUSTELLE_REPORT = " + viewer_data.dump() + ";\n");
+  writeFileAtomically(dir / "index.html", html);
+}
+
+std::string findViewerTemplate() {
+  std::vector<std::filesystem::path> candidates;
+  if (const char* env = std::getenv("BAUSTELLE_VIEWER"); env && *env) {
+    const std::filesystem::path p(env);
+    candidates.push_back(std::filesystem::is_directory(p) ? p / "index.html" : p);
+  } else {
+#ifdef BAUSTELLE_VIEWER_FILE
+    candidates.emplace_back(BAUSTELLE_VIEWER_FILE);
+#endif
+    std::error_code ec;
+    const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
+    if (!ec) candidates.push_back(exe.parent_path().parent_path() / "viewer" / "index.html");
+  }
+  std::string looked;
+  for (const auto& c : candidates) {
+    if (std::filesystem::is_regular_file(c)) return c.string();
+    looked += (looked.empty() ? "" : ", ") + c.string();
+  }
+  throw InputError("viewer", "",
+                   fmt::format("no viewer bundle (looked at {}); build it with "
+                               "scripts/build-viewer.sh or set BAUSTELLE_VIEWER",
+                               looked.empty() ? "$BAUSTELLE_VIEWER" : looked));
+}
+
+std::string base64(const void* data, size_t n) {
+  static const char* table = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  const auto* b = static_cast<const unsigned char*>(data);
+  std::string out;
+  out.reserve((n + 2) / 3 * 4);
+  size_t i = 0;
+  for (; i + 2 < n; i += 3) {
+    const unsigned v = (b[i] << 16) | (b[i + 1] << 8) | b[i + 2];
+    out += table[(v >> 18) & 63];
+    out += table[(v >> 12) & 63];
+    out += table[(v >> 6) & 63];
+    out += table[v & 63];
+  }
+  if (i < n) {
+    const unsigned v = (b[i] << 16) | (i + 1 < n ? b[i + 1] << 8 : 0);
+    out += table[(v >> 18) & 63];
+    out += table[(v >> 12) & 63];
+    out += i + 1 < n ? table[(v >> 6) & 63] : '=';
+    out += '=';
+  }
+  return out;
+}
+
+}  // namespace baustelle

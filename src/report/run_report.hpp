@@ -1,0 +1,134 @@
+#pragma once
+// The report of one or several planner runs (DESIGN.md 7, docs/report.md): figures computed
+// from plan files (placement order, horizon n_h over the run, time per bound, cumulative time,
+// restart and RRT shares, the reference paper's table) as SVG, the 3-D viewer's data, and the
+// HTML page that holds them all.
+
+#include <array>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "design/design.hpp"
+
+namespace baustelle {
+
+/// Bounds whose time the plan records per subgoal (plan-format.md subgoals[i].seconds).
+inline constexpr std::array<const char*, 5> kBoundKeys = {"logic_stab", "pose", "seq", "full",
+                                                          "rrt"};
+
+/// What the report needs of one subgoal.
+struct SubgoalStats {
+  int index = 0;
+  int n_h = 0;
+  std::vector<std::string> parts;
+  double t_begin = 0, t_end = 0;  ///< s, plan time
+  std::string bound_used;         ///< "full" or "rrt"
+  std::optional<double> psi;
+  std::array<double, 5> seconds{};  ///< wall-clock s per kBoundKeys
+  double total_seconds = 0;         ///< seconds.total (or the sum when absent)
+};
+
+/// One run, read from its plan file.
+struct RunData {
+  std::string file;   ///< plan path as given
+  std::string label;  ///< "psi=<psi>, n_max=<n>" from its options, else the file's stem
+  std::string design_name;
+  std::string psi;  ///< options.psi, or ""
+  int n_max = -1;   ///< options n-max / n_max, or -1
+  bool complete = false;
+  int parts_total = 0;
+  std::vector<std::string> placement_part;  ///< ids in placement order
+  std::vector<double> placement_t;          ///< s, plan time
+  std::vector<int> placement_subgoal;
+  std::vector<SubgoalStats> subgoals;
+  double restarts_percent = 0;  ///< statistics.nlp_restarted_percent
+  double rrt_percent = 0;       ///< statistics.rrt_percent
+  /// statistics.seconds: logic_stab, pose, seq, rrt_full, total (wall-clock s).
+  std::array<double, 5> table_seconds{};
+};
+
+/// Reads what the report needs from a parsed plan document (docs/plan-format.md). Throws
+/// InputError(file, JSON path, problem) for a missing or mistyped key.
+RunData parseRun(const nlohmann::json& plan, const std::string& file);
+
+/// One row of the reference paper's Table I (Hartmann et al., IROS 2020), times in hours.
+struct ReferenceRow {
+  const char* psi;
+  int n_max;
+  double restarts_pct, rrt_pct, logic_and_stab_h, pose_h, seq_h, rrt_and_full_h, total_h;
+};
+/// Table I of the reference paper (376-part BUGA pavilion, one Xeon core, mean over seeds).
+const std::vector<ReferenceRow>& referenceTable();
+
+/// The figures of a report: file name in the output folder (e.g. "horizon.svg"), caption, SVG.
+struct Figure {
+  std::string file;
+  std::string caption;
+  std::string svg;
+};
+
+/// Every figure for the runs. designs[i] is run i's design (placement-order pictures).
+/// Several runs: sequence pictures side by side, lines overlaid, the comparison table.
+std::vector<Figure> runFigures(const std::vector<RunData>& runs,
+                               const std::vector<const Design*>& designs);
+
+/// The comparison table (rows psi x n_max, one per run, then the reference rows marked "ref:"):
+/// header and cells as text; times of runs in s, of the reference in h.
+void comparisonTable(const std::vector<RunData>& runs, std::vector<std::string>& header,
+                     std::vector<std::vector<std::string>>& rows);
+
+/// Pose keys of every shape: what the viewer interpolates. A shape's keys are its poses at the
+/// samples where it starts or stops moving (and sample 0), so constant stretches cost nothing.
+struct Replay {
+  nlohmann::json shapes;      ///< the frames export's "shapes" array
+  std::vector<double> times;  ///< s, strictly increasing
+  /// keys[shape]: (sample index, pose [x, y, z, qw, qx, qy, qz]), samples ascending.
+  std::vector<std::vector<std::pair<int, std::array<float, 7>>>> keys;
+};
+
+/// Keys from a frames document (plan-format.md, "baustelle-frames"; null poses = unchanged).
+/// Throws InputError(frames_file, JSON path, problem) for malformed frames.
+Replay replayFromFrames(const nlohmann::json& frames, const std::string& frames_file);
+
+/// Keys without robots, from the plan alone: each part in its stock pose (site.stock) until its
+/// first grasp begins, then on an arc (position) and slerp (rotation) to its target at its
+/// placement, then at its target. For reports when no frames export is available. Throws
+/// InputError(plan_file, JSON path, problem).
+Replay replayFromPlan(const nlohmann::json& plan, const std::string& plan_file,
+                      const Design& design);
+
+/// The viewer's data ("baustelle-viewer-data" v1, viewer/src/data.ts). stable: empty, or per
+/// placement step whether the structure stands after it.
+nlohmann::json viewerData(const RunData& run, const Design& design, const Replay& replay,
+                          const std::vector<std::optional<bool>>& stable = {});
+
+/// What goes into the page.
+struct ReportPage {
+  std::string title;
+  std::string subtitle;
+  std::vector<Figure> figures;
+  std::vector<std::string> table_header;
+  std::vector<std::vector<std::string>> table_rows;
+  std::string note;  ///< shown under the 3-D view (e.g. "no frames: robots not shown")
+};
+
+/// Writes out_dir/index.html (template_html with the page filled in), out_dir/data.js
+/// (`window.BAUSTELLE_REPORT = viewer_data;`) and every figure as out_dir/<figure.file>, each
+/// atomically. template_html: the viewer build's index.html (scripts/build-viewer.sh). Throws
+/// InputError for a template without the markers or files that cannot be written.
+void writeReport(const std::string& out_dir, const std::string& template_html,
+                 const ReportPage& page, const nlohmann::json& viewer_data);
+
+/// The viewer template (index.html of scripts/build-viewer.sh): $BAUSTELLE_VIEWER (the file or
+/// its folder) when set, else the build tree's <build>/viewer/index.html, else viewer/index.html
+/// beside the running binary's folder (<prefix>/bin/../viewer). Throws InputError naming the
+/// places looked at when none exists.
+std::string findViewerTemplate();
+
+/// base64 (RFC 4648, with padding) of n bytes.
+std::string base64(const void* data, size_t n);
+
+}  // namespace baustelle

@@ -1,8 +1,156 @@
-// Placeholder: the verify subcommand group is being written (see the open issues).
+// `baustelle verify` (the independent plan verifier) and `baustelle export` (frames for other
+// programs), both reading a plan file without the planner (src/verify).
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <string>
+
 #include "cli/command.hpp"
+#include "design/error.hpp"
+#include "verify/frames.hpp"
+#include "verify/verify.hpp"
 
 namespace baustelle::cli {
 
-void addVerifyCommands(CLI::App& /*app*/, int* /*exit_code*/) {}
+namespace {
+
+std::string dataDir() {
+  std::string dir = dataPath("");
+  if (!dir.empty() && dir.back() == '/') dir.pop_back();
+  return dir;
+}
+
+void addVerify(CLI::App& app, int* exit_code) {
+  auto* cmd = app.add_subcommand(
+      "verify",
+      "check a plan independently of the planner: parts placed once at their targets, joint\n"
+      "limits and speeds, continuity, no collision at 1 cm / 0.5 degree resolution, grasps,\n"
+      "handovers, support; and report the placement steps that would not stand without support.\n"
+      "Exit code 0: the plan verifies; 1: violations (listed); 2: bad input");
+  struct Args {
+    std::string plan, design, json;
+    bool partial = false;
+    bool no_stability = false;
+    bool quiet = false;
+    double angle_deg = 0.1, max_angle_step_deg = 0.5;
+    verify::VerifyOptions options;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("plan", a->plan, "plan file (baustelle-plan JSON)")->required();
+  cmd->add_option("--design", a->design,
+                  "design file (default: the plan's design.file, else regenerated from its "
+                  "design.origin); its hash must match the plan's");
+  cmd->add_option("--json", a->json, "write the report as JSON (baustelle-verify) to this file");
+  cmd->add_flag("--partial", a->partial,
+                "accept a plan that does not place every part when the rest are listed in "
+                "\"unplaced\" (a plan being written, or a run that gave up)");
+  cmd->add_flag("--require-stable", a->options.require_stable,
+                "a placement after which the structure would not stand is a violation");
+  cmd->add_flag("--no-stability", a->no_stability, "skip the equilibrium report");
+  cmd->add_option("--mu", a->options.mu, "friction coefficient of the equilibrium LP")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--bolt-tension", a->options.bolt_tension,
+                  "N: tension capacity of every part-part interface in the equilibrium LP")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--position-tolerance", a->options.position_tolerance,
+                  "m: part poses at pick, handover and target")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--angle-tolerance", a->angle_deg, "degree: part poses, rotation")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--touch-tolerance", a->options.touch_tolerance,
+                  "m: tool-to-part distance at a grasp's ends")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--penetration-tolerance", a->options.penetration_tolerance,
+                  "m: deeper overlaps are collisions")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--max-step", a->options.max_step,
+                  "m: largest motion of any point between two checked states")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--max-angle-step", a->max_angle_step_deg,
+                  "degree: largest joint rotation between two checked states")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--max-messages", a->options.max_messages, "violations listed (all are counted)")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("-q,--quiet", a->quiet, "print only the summary line");
+  cmd->callback([=] {
+    *exit_code = runGuarded([&] {
+      verify::VerifyOptions options = a->options;
+      options.allow_incomplete = a->partial;
+      options.stability = !a->no_stability;
+      options.angle_tolerance = a->angle_deg * verify::kDegree;
+      options.max_angle_step = a->max_angle_step_deg * verify::kDegree;
+      const verify::PlanContext plan = verify::loadPlan(a->plan, a->design, dataDir());
+      const verify::VerifyReport report = verify::verifyPlan(plan, options);
+      if (!a->json.empty()) {
+        nlohmann::json doc = verify::toJson(report);
+        doc["plan"] = a->plan;
+        doc["design"] = plan.design.name;
+        writeJsonAtomically(doc, a->json);
+      }
+      std::string text = verify::toText(report);
+      if (a->quiet) text = text.substr(0, text.find('\n') + 1);
+      std::fputs(text.c_str(), stdout);
+      return report.ok ? kOk : kNo;
+    });
+  });
+}
+
+void addExport(CLI::App& app, int* exit_code) {
+  auto* cmd = app.add_subcommand(
+      "export",
+      "write a plan's shapes and their world poses per sample (baustelle-frames JSON) for\n"
+      "programs that replay plans without our kinematics. Exit code 0: written; 2: bad input");
+  struct Args {
+    std::string plan, design, frames;
+    verify::FramesOptions options;
+  };
+  auto a = std::make_shared<Args>();
+  cmd->add_option("plan", a->plan, "plan file (baustelle-plan JSON)")->required();
+  cmd->add_option("--design", a->design,
+                  "design file (default: the plan's design.file, else its design.origin)");
+  cmd->add_option("--frames", a->frames, "output file (baustelle-frames JSON)")->required();
+  cmd->add_option("--stride", a->options.stride,
+                  "keep every K-th sample (switch samples are always kept)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_flag("--only-moving", a->options.only_moving,
+                "null for a shape whose pose equals the previous sample's");
+  cmd->callback([=] {
+    *exit_code = runGuarded([&] {
+      const verify::PlanContext plan = verify::loadPlan(a->plan, a->design, dataDir());
+      // Streamed (the pavilion's full export is too big for a JSON tree), then renamed.
+      const std::filesystem::path target(a->frames);
+      const std::filesystem::path temp = target.string() + ".tmp";
+      {
+        std::ofstream out(temp, std::ios::binary | std::ios::trunc);
+        if (!out) throw InputError(a->frames, "", "cannot write the file");
+        verify::writeFrames(plan, a->options, out);
+        if (!out) throw InputError(a->frames, "", "writing failed (disk full?)");
+      }
+      std::filesystem::rename(temp, target);
+      std::printf("%s: frames of %d samples (stride %d%s) written\n", a->frames.c_str(),
+                  plan.numSamples(), a->options.stride,
+                  a->options.only_moving ? ", only moving" : "");
+      return kOk;
+    });
+  });
+}
+
+}  // namespace
+
+void addVerifyCommands(CLI::App& app, int* exit_code) {
+  addVerify(app, exit_code);
+  addExport(app, exit_code);
+}
 
 }  // namespace baustelle::cli

@@ -1,5 +1,6 @@
 #include "verify/frames.hpp"
 
+#include <ostream>
 #include <stdexcept>
 
 #include "robot/data.hpp"
@@ -33,20 +34,17 @@ nlohmann::json shapeJson(const std::string& name, const std::string& owner, cons
 
 }  // namespace
 
-nlohmann::json exportFrames(const PlanContext& c, const FramesOptions& options) {
+namespace {
+
+// Calls visit(i, poses, listed) for every exported sample i: the world pose of every shape (in
+// the order of frameShapes) and whether it is listed (false: only_moving and unchanged).
+template <class Visit>
+void forEachFrame(const PlanContext& c, const FramesOptions& options, Visit&& visit) {
   if (options.stride < 1) throw std::invalid_argument("exportFrames: stride must be >= 1");
   const int ns = c.numSamples();
   const int n = c.numParts();
-  nlohmann::json shapes = nlohmann::json::array();
-  for (int r = 0; r < kNumRobots; ++r)
-    for (const CollisionBody& b : c.robots[r].model.bodies)
-      shapes.push_back(shapeJson(b.name, robotName(r), b.shape));
-  for (int p = 0; p < n; ++p)
-    shapes.push_back(
-        shapeJson(c.design.parts[p].id, "part:" + c.design.parts[p].id, c.part_shape[p]));
-
-  // Samples to export: every stride-th, the switches (subgoal ends, grasp ends, placements), the
-  // last.
+  // Samples to export: every stride-th, the switches (subgoal ends, grasp ends, placements),
+  // the last.
   std::vector<char> keep(ns, 0);
   for (int i = 0; i < ns; i += options.stride) keep[i] = 1;
   keep[ns - 1] = 1;
@@ -72,17 +70,16 @@ nlohmann::json exportFrames(const PlanContext& c, const FramesOptions& options) 
 
   std::array<RobotData, kNumRobots> data = {RobotData(c.robots[0].model),
                                             RobotData(c.robots[1].model)};
-  nlohmann::json samples = nlohmann::json::array();
-  std::vector<nlohmann::json> previous;
+  std::vector<Pose> poses, previous;
+  std::vector<char> listed;
   for (int i = 0; i < ns; ++i) {
     if (!keep[i]) continue;
-    std::vector<nlohmann::json> poses;
-    poses.reserve(shapes.size());
+    poses.clear();
     for (int r = 0; r < kNumRobots; ++r) {
       data[r].X_WB = c.robots[r].X_WB;
       forwardKinematics(c.robots[r].model, data[r], c.q[r][i]);
       computeCollisionPoses(c.robots[r].model, data[r]);
-      for (const Pose& X : data[r].X_WS) poses.push_back(poseToJson(X));
+      for (const Pose& X : data[r].X_WS) poses.push_back(X);
     }
     for (int p = 0; p < n; ++p) {
       const PlanGrasp* holder = nullptr;
@@ -94,24 +91,69 @@ nlohmann::json exportFrames(const PlanContext& c, const FramesOptions& options) 
       } else if (i >= placed_at[p] || !c.has_stock[p]) {
         X = c.design.parts[p].X_WP;
       }
-      poses.push_back(poseToJson(X));
+      poses.push_back(X);
     }
-    nlohmann::json out = nlohmann::json::array();
-    for (std::size_t k = 0; k < poses.size(); ++k) {
-      if (options.only_moving && !previous.empty() && poses[k] == previous[k]) {
-        out.push_back(nullptr);
-      } else {
-        out.push_back(poses[k]);
-      }
-    }
-    samples.push_back({{"t", c.t[i]}, {"poses", std::move(out)}});
-    previous = std::move(poses);
+    listed.assign(poses.size(), 1);
+    if (options.only_moving && !previous.empty())
+      for (std::size_t k = 0; k < poses.size(); ++k)
+        listed[k] = poses[k].matrix() != previous[k].matrix();
+    visit(i, poses, listed);
+    previous = poses;
   }
+}
+
+nlohmann::json frameShapes(const PlanContext& c) {
+  nlohmann::json shapes = nlohmann::json::array();
+  for (int r = 0; r < kNumRobots; ++r)
+    for (const CollisionBody& b : c.robots[r].model.bodies)
+      shapes.push_back(shapeJson(b.name, robotName(r), b.shape));
+  for (const Part& part : c.design.parts)
+    shapes.push_back(
+        shapeJson(part.id, "part:" + part.id, c.part_shape[&part - c.design.parts.data()]));
+  return shapes;
+}
+
+}  // namespace
+
+nlohmann::json exportFrames(const PlanContext& c, const FramesOptions& options) {
+  nlohmann::json samples = nlohmann::json::array();
+  forEachFrame(c, options,
+               [&](int i, const std::vector<Pose>& poses, const std::vector<char>& listed) {
+                 nlohmann::json out = nlohmann::json::array();
+                 for (std::size_t k = 0; k < poses.size(); ++k)
+                   out.push_back(listed[k] ? poseToJson(poses[k]) : nlohmann::json(nullptr));
+                 samples.push_back({{"t", c.t[i]}, {"poses", std::move(out)}});
+               });
   return {{"format", "baustelle-frames"},
           {"version", 1},
           {"design", c.design.name},
-          {"shapes", std::move(shapes)},
+          {"shapes", frameShapes(c)},
           {"samples", std::move(samples)}};
+}
+
+void writeFrames(const PlanContext& c, const FramesOptions& options, std::ostream& out) {
+  const nlohmann::json head = {{"format", "baustelle-frames"},
+                               {"version", 1},
+                               {"design", c.design.name},
+                               {"shapes", frameShapes(c)}};
+  std::string text = head.dump();
+  text.pop_back();  // the closing brace
+  out << text << ",\"samples\":[\n";
+  bool first = true;
+  std::string line;
+  forEachFrame(c, options,
+               [&](int i, const std::vector<Pose>& poses, const std::vector<char>& listed) {
+                 line = first ? "" : ",\n";
+                 first = false;
+                 line += "{\"t\":" + nlohmann::json(c.t[i]).dump() + ",\"poses\":[";
+                 for (std::size_t k = 0; k < poses.size(); ++k) {
+                   if (k) line += ',';
+                   line += listed[k] ? poseToJson(poses[k]).dump() : "null";
+                 }
+                 line += "]}";
+                 out << line;
+               });
+  out << "\n]}\n";
 }
 
 }  // namespace baustelle::verify

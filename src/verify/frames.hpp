@@ -2,6 +2,8 @@
 // The frames export (`baustelle export PLAN --frames OUT.json`, docs/plan-format.md "Frames
 // export"): every shape of the plan (robot collision bodies, scaled parts) with its world pose
 // at the plan's samples, so programs without our kinematics can replay a plan.
+#include <ostream>
+
 #include <nlohmann/json.hpp>
 
 #include "verify/plan.hpp"
@@ -20,5 +22,9 @@ struct FramesOptions {
 /// is at its stock pose before its first grasp, at X_WH(q(t)) X_HP while held, at its target
 /// from its placement on. Throws std::invalid_argument for stride < 1.
 nlohmann::json exportFrames(const PlanContext& plan, const FramesOptions& options = {});
+
+/// The same document written to out as compact JSON, one sample per line, without holding it in
+/// memory (the full pavilion's export is hundreds of MB as a JSON tree).
+void writeFrames(const PlanContext& plan, const FramesOptions& options, std::ostream& out);
 
 }  // namespace baustelle::verify

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <sstream>
+
 #include "plan_fixture.hpp"
 #include "robot/kinematics.hpp"
 
@@ -94,6 +96,15 @@ TEST(ExportFrames, StrideKeepsSwitchesAndOnlyMovingNullsStillShapes) {
   for (std::size_t i = 1; i < samples.size(); ++i) listed += samples[i]["poses"][jib].is_array();
   EXPECT_GT(listed, 0);
   EXPECT_THROW(exportFrames(c, {.stride = 0}), std::invalid_argument);
+}
+
+TEST(ExportFrames, StreamedTextEqualsTheDocument) {
+  const PlanContext c =
+      planFromJson(test::pavilionPlan(), "fixture.plan.json", "", test::dataDir());
+  const FramesOptions options{.stride = 3, .only_moving = true};
+  std::ostringstream out;
+  writeFrames(c, options, out);
+  EXPECT_EQ(nlohmann::json::parse(out.str()), exportFrames(c, options));
 }
 
 }  // namespace

@@ -163,7 +163,6 @@ function start(data: ReportData): void {
   if (bounds.isEmpty()) bounds.set(new THREE.Vector3(-5, -5, 0), new THREE.Vector3(5, 5, 5));
   const size = bounds.getSize(new THREE.Vector3());
   const centre = bounds.getCenter(new THREE.Vector3());
-  const extent = Math.max(size.x, size.y, size.z, 1);
   const groundSize = 1.3 * Math.max(size.x, size.y, 4);
   const ground = new THREE.Mesh(
     new THREE.PlaneGeometry(groundSize, groundSize),
@@ -176,9 +175,11 @@ function start(data: ReportData): void {
   grid.position.set(centre.x, centre.y, 0);
   scene.add(grid);
   const controls = new OrbitControls(camera, canvas);
-  controls.target.set(centre.x, centre.y, Math.min(centre.z, 0.3 * size.z + 0.5));
+  controls.target.copy(centre);
   const az = (-55 * Math.PI) / 180, el0 = (30 * Math.PI) / 180;
-  const dist = 1.25 * extent / Math.tan((camera.fov * Math.PI) / 360);
+  // Far enough that the bounding sphere fits the vertical field of view.
+  const radius = 0.5 * size.length();
+  const dist = (1.05 * radius) / Math.sin((camera.fov * Math.PI) / 360);
   camera.position.set(
     controls.target.x + dist * Math.cos(el0) * Math.cos(az),
     controls.target.y + dist * Math.cos(el0) * Math.sin(az),

@@ -7,6 +7,9 @@
 #include <functional>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <vector>
+
+#include "design/generate.hpp"
 
 namespace baustelle::cli {
 
@@ -28,6 +31,9 @@ void addSolveCommand(CLI::App& app, int* exit_code);
 void addPlanCommand(CLI::App& app, int* exit_code);     // plan_command.cpp
 void addVerifyCommands(CLI::App& app, int* exit_code);  // verify_command.cpp: verify, export
 void addReportCommand(CLI::App& app, int* exit_code);   // report_command.cpp
+
+/// --param NAME=VALUE items of a generator (InputError naming the item when malformed).
+GeneratorParams parseParams(const std::string& generator, const std::vector<std::string>& items);
 
 /// Path of a shipped data file (data/...): $BAUSTELLE_DATA/relative if set, else the source tree.
 std::string dataPath(const std::string& relative);

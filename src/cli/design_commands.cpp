@@ -14,8 +14,6 @@
 
 namespace baustelle::cli {
 
-namespace {
-
 GeneratorParams parseParams(const std::string& generator, const std::vector<std::string>& items) {
   GeneratorParams params;
   for (const std::string& item : items) {
@@ -38,6 +36,8 @@ GeneratorParams parseParams(const std::string& generator, const std::vector<std:
   }
   return params;
 }
+
+namespace {
 
 nlohmann::json statisticsJson(const Design& design, const DesignStatistics& s) {
   nlohmann::json histogram = nlohmann::json::object();

@@ -1,8 +1,157 @@
-// Placeholder: the report subcommand group is being written (see the open issues).
+// `baustelle report PLAN [PLAN ...] --out DIR`: the HTML report of one or several runs (the 3-D
+// construction of the first plan, the run figures of all, the comparison table; docs/report.md).
+#include <fmt/format.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <sstream>
+
 #include "cli/command.hpp"
+#include "design/error.hpp"
+#include "design/generate.hpp"
+#include "design/io.hpp"
+#include "report/run_report.hpp"
+#include "stability/report.hpp"
+#include "verify/frames.hpp"
+#include "verify/plan.hpp"
 
 namespace baustelle::cli {
 
-void addReportCommand(CLI::App& /*app*/, int* /*exit_code*/) {}
+namespace {
+
+std::string readText(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) throw InputError(path, "", "cannot read the file");
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+nlohmann::json readJson(const std::string& path) {
+  try {
+    return nlohmann::json::parse(readText(path));
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(path, fmt::format("byte {}", e.byte), "not valid JSON");
+  }
+}
+
+// The plan's design without the verifier (for --frames, where the robots are not needed):
+// --design, else design.file (as given, or beside the plan), else regenerated from its origin.
+Design planDesign(const nlohmann::json& plan, const std::string& plan_file,
+                  const std::string& design_override) {
+  if (!design_override.empty()) return loadDesign(design_override);
+  const nlohmann::json d = plan.value("design", nlohmann::json::object());
+  if (d.contains("file") && d["file"].is_string()) {
+    const std::filesystem::path file = d["file"].get<std::string>();
+    const std::filesystem::path beside = std::filesystem::path(plan_file).parent_path() / file;
+    if (std::filesystem::exists(file)) return loadDesign(file);
+    if (file.is_relative() && std::filesystem::exists(beside)) return loadDesign(beside);
+  }
+  if (d.contains("origin") && d["origin"].is_object()) {
+    const nlohmann::json& o = d["origin"];
+    return generateDesign(o.value("generator", ""), o.value("params", GeneratorParams{}),
+                          o.value("seed", uint64_t{1}));
+  }
+  throw InputError(plan_file, "/design",
+                   "neither design.file nor design.origin can be used: give --design FILE");
+}
+
+// Per placement step: does the structure of the first k+1 placed parts stand (rigid-block LP)?
+std::vector<std::optional<bool>> stabilityOf(const Design& design, const RunData& run) {
+  std::vector<int> order;
+  for (const std::string& id : run.placement_part) order.push_back(design.indexOf(id));
+  const StabilityModel model = makeStabilityModel(design);
+  std::vector<std::optional<bool>> stands;
+  for (const StateReport& r : reportSequence(model, order))
+    stands.emplace_back(r.equilibrium.solved ? std::optional<bool>(r.equilibrium.stands)
+                                             : std::nullopt);
+  return stands;
+}
+
+}  // namespace
+
+void addReportCommand(CLI::App& app, int* exit_code) {
+  auto* cmd = app.add_subcommand(
+      "report",
+      "HTML report of planner runs: the construction in 3-D (first plan), placement order, n_h, "
+      "time per bound, restart and RRT shares, and the comparison with the reference paper. "
+      "Writes DIR/index.html, DIR/data.js and every figure as DIR/*.svg; open index.html in a "
+      "browser (works offline).\nExit code 0: written; 2: bad input");
+  auto plans = std::make_shared<std::vector<std::string>>();
+  auto out = std::make_shared<std::string>();
+  auto frames = std::make_shared<std::string>();
+  auto design = std::make_shared<std::string>();
+  auto title = std::make_shared<std::string>();
+  auto stride = std::make_shared<int>(1);
+  auto stability = std::make_shared<bool>(false);
+  cmd->add_option("plans", *plans, "plan files (baustelle plan); the first is shown in 3-D")
+      ->required();
+  cmd->add_option("--out", *out, "output folder (created if missing)")->required();
+  cmd->add_option("--frames", *frames,
+                  "frames export of the first plan (baustelle export --frames) to show instead "
+                  "of replaying the plan with the robot models");
+  cmd->add_option("--design", *design, "design file of the plans (default: from each plan)");
+  cmd->add_option("--stride", *stride, "keep every k-th trajectory sample in the 3-D view")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--title", *title, "page title (default: from the design and the runs)");
+  cmd->add_flag("--stability", *stability,
+                "check rigid-block equilibrium after every placement of the first plan (shown "
+                "when a part is clicked; one LP per part)");
+  cmd->callback([=] {
+    *exit_code = runGuarded([&] {
+      std::vector<RunData> runs;
+      std::vector<std::unique_ptr<Design>> designs;
+      Replay replay;
+      std::string note;
+      for (size_t k = 0; k < plans->size(); ++k) {
+        const std::string& path = (*plans)[k];
+        const nlohmann::json plan = readJson(path);
+        runs.push_back(parseRun(plan, path));
+        if (k == 0 && frames->empty()) {
+          // The verifier's reading of the plan (design hash and URDFs checked) and its frames.
+          const verify::PlanContext context = verify::loadPlan(path, *design, dataPath(""));
+          designs.push_back(std::make_unique<Design>(context.design));
+          replay = replayFromFrames(
+              verify::exportFrames(context, {.stride = *stride, .only_moving = true}), path);
+        } else {
+          designs.push_back(std::make_unique<Design>(planDesign(plan, path, *design)));
+          if (k == 0) {
+            nlohmann::json doc = readJson(*frames);
+            if (doc.is_object() && doc.value("design", designs[0]->name) != designs[0]->name)
+              throw InputError(*frames, "/design",
+                               fmt::format("frames of design \"{}\", the plan's is \"{}\"",
+                                           doc.value("design", ""), designs[0]->name));
+            replay = replayFromFrames(doc, *frames);
+          }
+        }
+      }
+      std::vector<const Design*> design_ptrs;
+      for (const auto& d : designs) design_ptrs.push_back(d.get());
+      const std::vector<std::optional<bool>> stands =
+          *stability ? stabilityOf(*designs[0], runs[0]) : std::vector<std::optional<bool>>{};
+
+      ReportPage page;
+      const RunData& first = runs[0];
+      page.title = !title->empty() ? *title
+                                   : fmt::format("{}: {} run{}", designs[0]->name, runs.size(),
+                                                 runs.size() == 1 ? "" : "s");
+      page.subtitle = fmt::format("3-D view: {} ({}), {} of {} parts placed{}.", first.file,
+                                  first.label, first.placement_part.size(), designs[0]->size(),
+                                  first.complete ? "" : " (incomplete plan)");
+      page.note = note;
+      page.figures = runFigures(runs, design_ptrs);
+      comparisonTable(runs, page.table_header, page.table_rows);
+      const nlohmann::json data = viewerData(first, *designs[0], replay, stands);
+      writeReport(*out, readText(findViewerTemplate()), page, data);
+      std::printf("report: %s/index.html (%zu figures)\n", out->c_str(), page.figures.size());
+      return kOk;
+    });
+  });
+}
 
 }  // namespace baustelle::cli

@@ -1,0 +1,66 @@
+#pragma once
+// Every option of the LGP planner (DESIGN.md 4-5), with its documented default. The plan file
+// records them under "options" with the CLI's flag names (toJson), and `--resume` reads them back
+// (optionsFromJson), so a resumed run continues with exactly the options it started with.
+//
+// Determinism: every budget that decides what the plan contains is a count (expansions,
+// candidates, restarts, NLP iterations). The wall-clock budgets (t_max_*) are safety nets set
+// well above what a count-bounded solve needs; a run that hits one says so in its log.
+
+#include <cstdint>
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+#include "komo/bounds.hpp"
+#include "stability/bound.hpp"
+
+namespace baustelle::planner {
+
+struct PlannerOptions {
+  /// Stability cost that ranks candidate skeletons (--psi).
+  PsiKind psi = PsiKind::kNeighbors;
+  /// Longest horizon n_max (--n-max): parts placed per subgoal at most; the adaptive horizon
+  /// starts here, drops by one when a subgoal finds nothing, and climbs back after two
+  /// consecutive successes.
+  int n_max = 1;
+
+  // Tree search per subgoal (DESIGN.md 5).
+  /// Logic node expansions per subgoal (--expansions).
+  std::size_t max_expansions = 200'000;
+  /// |B'| minimum before the epsilon rule may stop collecting (--min-candidates).
+  int min_candidates = 4;
+  /// The epsilon rule: collecting stops once |B'| >= min_candidates and the psi gap between the
+  /// second-best and the best skeleton is at most epsilon * |B'| / min_candidates (the tolerated
+  /// gap grows with the number of skeletons seen) (--epsilon).
+  double epsilon = 0.25;
+  /// Candidates evaluated through the geometric bounds per subgoal at n_h > 1 before the horizon
+  /// is shortened (--max-candidates). At n_h = 1 every supported part is tried before the run
+  /// gives up, so a buildable part is never missed.
+  int max_candidates = 6;
+
+  // Geometric bounds.
+  bool use_rrt = true;  ///< P_RRT when P_full fails (--no-rrt disables)
+  /// The bounds' options; the planner's defaults differ from komo's in the budgets: restarts are
+  /// counted (max_restarts) and t_max is a safety net.
+  komo::BoundOptions bound = defaultBoundOptions();
+  double part_scale = 0.8;  ///< --part-scale (DESIGN.md 1)
+
+  /// The planner's bound defaults (see bound).
+  static komo::BoundOptions defaultBoundOptions();
+};
+
+/// Options as JSON, keys named after the CLI flags ("psi", "n_max", "expansions",
+/// "min_candidates", "epsilon", "max_candidates", "rrt", "part_scale", "n_t", "phase_duration",
+/// "max_restarts", "t_max_pose", "t_max_seq", "t_max_full").
+nlohmann::json toJson(const PlannerOptions& options);
+
+/// The inverse of toJson; missing keys keep their defaults. Throws InputError(file, "options.KEY",
+/// problem) for a wrong type or an invalid value.
+PlannerOptions optionsFromJson(const nlohmann::json& j, const std::string& file);
+
+/// Throws InputError("--FLAG", value, problem) for nonsense (n_max < 1, n_t < 2, negative
+/// budgets, part_scale outside (0, 1]).
+void validate(const PlannerOptions& options);
+
+}  // namespace baustelle::planner

@@ -6,10 +6,18 @@
 //     by Ipopt as a time ratio ours / Ipopt with both solvers' success. Prints a table and sets
 //     the numbers as counters. One iteration (it is a survey, not a micro benchmark).
 //   - BM_PoseBound / BM_SequenceBound / BM_FullBound: one mid-height part, repeated.
+//   - BM_PavilionParts: the parts named in BAUSTELLE_BENCH_PARTS (ids, comma-separated), each
+//     with P_pose, P_seq and P_full and their reasons and worst violations (a diagnosis aid;
+//     skipped when the variable is unset).
+//   - BM_PavilionAllParts: the acceptance sweep, P_seq and P_full for all 376 parts, each with
+//     its neighbours below placed; prints every failure and the success counts. Takes several
+//     minutes, so it runs only with BAUSTELLE_BENCH_ALL=1 (skipped otherwise).
 // Run: build/bin/komo_bench [--benchmark_filter=Table]
+//      BAUSTELLE_BENCH_ALL=1 build/bin/komo_bench --benchmark_filter=AllParts
 
 #include <algorithm>
 #include <cstdio>
+#include <cstdlib>
 #include <random>
 #include <string>
 #include <vector>
@@ -167,6 +175,102 @@ void BM_PavilionTable(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_PavilionTable)->Iterations(1)->Unit(benchmark::kSecond);
+
+std::vector<std::string> splitIds(const std::string& list) {
+  std::vector<std::string> out;
+  std::size_t start = 0;
+  while (start <= list.size()) {
+    const std::size_t comma = std::min(list.find(',', start), list.size());
+    if (comma > start) out.push_back(list.substr(start, comma - start));
+    start = comma + 1;
+  }
+  return out;
+}
+
+void BM_PavilionParts(benchmark::State& state) {
+  const char* env = std::getenv("BAUSTELLE_BENCH_PARTS");
+  if (env == nullptr) {
+    state.SkipWithError("set BAUSTELLE_BENCH_PARTS=P035,P018,... to run");
+    return;
+  }
+  const World& w = world();
+  for (auto _ : state) {
+    for (const std::string& id : splitIds(env)) {
+      const int part = w.design.indexOf(id);
+      const Scene scene = sceneFor(part);
+      const Skeleton skeleton = sequentialSkeleton({part});
+      const StartState start = siteStartState(w.layout);
+      const BoundOptions options;
+      std::mt19937_64 rng(1);
+      const BoundResult p = solvePose(scene, skeleton, start, options, rng);
+      const BoundResult s = solveSequence(scene, skeleton, start, options, rng);
+      const BoundResult f = solveFull(scene, skeleton, start, options, rng, &s);
+      std::printf("%s (z %.2f, %zu neighbours below placed)\n", id.c_str(),
+                  w.design.parts[part].X_WP.translation().z(),
+                  neighboursBelow(w.design, part).size());
+      for (const BoundResult* r : {&p, &s, &f})
+        std::printf("  %-4s %d %.4f s rst %d viol %.3g  %s\n", boundName(r->kind), r->feasible,
+                    r->seconds, r->restarts, r->violation, r->reason.c_str());
+    }
+  }
+}
+BENCHMARK(BM_PavilionParts)->Iterations(1)->Unit(benchmark::kSecond);
+
+void BM_PavilionAllParts(benchmark::State& state) {
+  const char* env = std::getenv("BAUSTELLE_BENCH_ALL");
+  if (env == nullptr || std::string(env) != "1") {
+    state.SkipWithError("set BAUSTELLE_BENCH_ALL=1 to run the sweep over all parts");
+    return;
+  }
+  const World& w = world();
+  const int n = static_cast<int>(w.design.parts.size());
+  for (auto _ : state) {
+    int seq_ok = 0, seq_first = 0, full_ok = 0;
+    std::vector<double> seq_time, full_time;
+    std::vector<std::string> seq_fail, full_fail;
+    for (int part = n - 1; part >= 0; --part) {
+      const Scene scene = sceneFor(part);
+      const Skeleton skeleton = sequentialSkeleton({part});
+      const StartState start = siteStartState(w.layout);
+      const BoundOptions options;
+      std::mt19937_64 rng(1);
+      const BoundResult s = solveSequence(scene, skeleton, start, options, rng);
+      seq_time.push_back(s.seconds);
+      seq_ok += s.feasible;
+      seq_first += s.feasible && s.restarts == 0;
+      const std::string& id = w.design.parts[part].id;
+      const double z = w.design.parts[part].X_WP.translation().z();
+      if (!s.feasible) {
+        seq_fail.push_back(id);
+        std::printf("FAIL P_seq  %s z %.2f: %s\n", id.c_str(), z, s.reason.c_str());
+        std::fflush(stdout);
+        continue;
+      }
+      const BoundResult f = solveFull(scene, skeleton, start, options, rng, &s);
+      full_time.push_back(f.seconds);
+      full_ok += f.feasible;
+      if (!f.feasible) {
+        full_fail.push_back(id);
+        std::printf("FAIL P_full %s z %.2f: %s\n", id.c_str(), z, f.reason.c_str());
+        std::fflush(stdout);
+      }
+    }
+    const auto join = [](const std::vector<std::string>& v) {
+      std::string out;
+      for (const std::string& s : v) out += (out.empty() ? "" : ",") + s;
+      return out;
+    };
+    std::printf(
+        "All %d parts: P_seq %d/%d (without restarts %d), median %.4f s p90 %.4f s; P_full %d/%d "
+        "of those, median %.4f s p90 %.4f s\nP_seq failures: %s\nP_full failures: %s\n",
+        n, seq_ok, n, seq_first, quantile(seq_time, 0.5), quantile(seq_time, 0.9), full_ok, seq_ok,
+        quantile(full_time, 0.5), quantile(full_time, 0.9), join(seq_fail).c_str(),
+        join(full_fail).c_str());
+    state.counters["seq_success"] = static_cast<double>(seq_ok) / n;
+    state.counters["full_success"] = seq_ok ? static_cast<double>(full_ok) / seq_ok : 0.0;
+  }
+}
+BENCHMARK(BM_PavilionAllParts)->Iterations(1)->Unit(benchmark::kSecond);
 
 template <BoundKind kKind>
 void BM_Bound(benchmark::State& state) {

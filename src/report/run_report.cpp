@@ -302,7 +302,7 @@ std::vector<Figure> runFigures(const std::vector<RunData>& runs,
     shares.push_back({r.restarts_percent, r.rrt_percent});
   }
   ChartFrame share_frame{"Restarts and RRT use", "", "%"};
-  share_frame.width = std::max(420, 160 * static_cast<int>(runs.size()) + 120);
+  share_frame.width = std::max(640, 160 * static_cast<int>(runs.size()) + 120);
   figures.push_back({"shares.svg",
                      "Share of P_pose/P_seq instances that needed a restart, and of committed "
                      "subgoals whose path came from P_RRT.",

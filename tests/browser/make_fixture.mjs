@@ -60,7 +60,7 @@ const fixed = {
 };
 const idle = [xmin - 2, ymin - 2, 0.3, 1, 0, 0, 0];
 
-const PHASE = 5; // samples per phase: pick, lift, handover, place
+const PHASE = Number(process.env.FIXTURE_PHASE_SAMPLES ?? 5); // samples per phase (pick, lift, handover, place)
 const samples = [];
 const subgoals = [];
 const grasps = [];

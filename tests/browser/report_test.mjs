@@ -124,17 +124,18 @@ try {
   check(jumped.sel === last && jumped.slider < 10000, `jump to ${last}: selected ${jumped.sel}, slider at ${jumped.slider}`);
 
   // Play for two seconds at a speed that runs through the whole plan.
-  await page.evaluate(() => { window.baustelle.frameTimes.length = 0; window.baustelle.setTime(0); window.baustelle.play(); });
+  await page.evaluate(() => { window.baustelle.frameTimes.length = 0; window.baustelle.workTimes.length = 0; window.baustelle.setTime(0); window.baustelle.play(); });
   await page.waitForTimeout(2000);
-  const times = await page.evaluate(() => { window.baustelle.pause(); return window.baustelle.frameTimes.slice(); });
-  const fps = times.length ? 1000 / (times.reduce((a, b) => a + b, 0) / times.length) : 0;
+  const [times, work] = await page.evaluate(() => { window.baustelle.pause(); return [window.baustelle.frameTimes.slice(), window.baustelle.workTimes.slice()]; });
+  const mean = (xs) => (xs.length ? xs.reduce((a, b) => a + b, 0) / xs.length : 0);
+  const fps = times.length ? 1000 / mean(times) : 0;
   check(times.length > 5, `playing rendered ${times.length} frames (${fps.toFixed(1)} fps)`);
 
   await page.screenshot({ path: path.join(artefactDir, "report.png"), fullPage: false });
   check(errors.length === 0, `no page errors${errors.length ? ": " + errors.join("; ") : ""}`);
   check(remote.length === 0, `no network requests${remote.length ? ": " + remote.join(", ") : ""}`);
   const size = fs.readdirSync(reportDir).reduce((a, f) => a + fs.statSync(path.join(reportDir, f)).size, 0);
-  const metrics = { parts: partCount, report_bytes: size, load_ms: loadMs, first_frame_ms: Math.round(firstFrameMs), fps: Number(fps.toFixed(1)), frames: times.length };
+  const metrics = { parts: partCount, report_bytes: size, load_ms: loadMs, first_frame_ms: Math.round(firstFrameMs), fps: Number(fps.toFixed(1)), frames: times.length, cpu_ms_per_frame: Number(mean(work).toFixed(2)) };
   fs.writeFileSync(path.join(artefactDir, "metrics.json"), JSON.stringify(metrics, null, 1) + "\n");
   console.log("metrics " + JSON.stringify(metrics));
 } finally {

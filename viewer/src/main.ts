@@ -17,7 +17,7 @@ declare global {
 interface ViewerHooks {
   ready: boolean;
   firstFrameMs: number; // performance.now() at the first rendered frame
-  partCount: number; // meshes of parts in the scene
+  partCount: number; // part instances in the scene
   duration: number; // s of plan time
   setTime(t: number): void;
   play(speed?: number): void;
@@ -28,6 +28,8 @@ interface ViewerHooks {
   screenOf(id: string): { x: number; y: number; depth: number } | null;
   /** Frame times (ms) recorded while playing. */
   frameTimes: number[];
+  /** Time (ms) spent per rendered frame in pose interpolation + renderer.render (CPU side). */
+  workTimes: number[];
   selected: string | null;
 }
 
@@ -95,44 +97,62 @@ function start(data: ReportData): void {
   sun.position.set(-30, -50, 80);
   scene.add(sun);
 
-  // Shapes.
-  const partByShape = new Map<number, PartInfo>();
-  for (const p of data.parts) if (p.shape >= 0) partByShape.set(p.shape, p);
+  // Shapes: the parts in one BatchedMesh (one draw call for hundreds of unique convex parts)
+  // with their outlines in one LineSegments; robots and site as plain meshes.
   const placedCount = data.parts.filter((p) => p.step >= 0).length;
   const robotMaterial = {
     crane: new THREE.MeshLambertMaterial({ color: 0xe0a526, transparent: true, opacity: 0.85 }),
     mobile: new THREE.MeshLambertMaterial({ color: 0x3a6ea5, transparent: true, opacity: 0.9 }),
     site: new THREE.MeshLambertMaterial({ color: 0xb9b3a6 }),
   };
-  const meshes: THREE.Mesh[] = [];
-  const partMeshes: THREE.Mesh[] = [];
-  const meshPart = new Map<THREE.Object3D, PartInfo>();
-  const bounds = new THREE.Box3();
-  data.shapes.forEach((s, i) => {
-    const part = partByShape.get(i);
-    let material: THREE.Material;
-    if (part) {
-      const c = part.step >= 0 ? ramp(placedCount > 1 ? part.step / (placedCount - 1) : 0) : new THREE.Color(0x999999);
-      material = new THREE.MeshLambertMaterial({ color: c });
-    } else {
-      const owner = s.owner as keyof typeof robotMaterial;
-      material = robotMaterial[owner] ?? robotMaterial.site;
-    }
-    const mesh = new THREE.Mesh(geometryOf(s), material);
+  const partOfShape = new Map<number, number>(); // shape index -> index into parts[]
+  const parts: PartInfo[] = [];
+  for (const p of data.parts) {
+    if (p.shape < 0) continue;
+    partOfShape.set(p.shape, parts.length);
+    parts.push(p);
+  }
+  const partGeometry = parts.map((p) => geometryOf(data.shapes[p.shape]).toNonIndexed());
+  for (const g of partGeometry) for (const name of Object.keys(g.attributes)) if (name !== "position" && name !== "normal") g.deleteAttribute(name);
+  const partColour = parts.map((p) =>
+    p.step >= 0 ? ramp(placedCount > 1 ? p.step / (placedCount - 1) : 0) : new THREE.Color(0x999999)
+  );
+  const vertexTotal = partGeometry.reduce((a, g) => a + g.getAttribute("position").count, 0);
+  const batch = new THREE.BatchedMesh(Math.max(parts.length, 1), Math.max(vertexTotal, 3), undefined, new THREE.MeshLambertMaterial({ color: 0xffffff }));
+  batch.perObjectFrustumCulled = false;
+  batch.sortObjects = false;
+  const instance = partGeometry.map((g, k) => {
+    const id = batch.addInstance(batch.addGeometry(g));
+    batch.setColorAt(id, partColour[k]);
+    return id;
+  });
+  scene.add(batch);
+  const partMatrix = parts.map(() => new THREE.Matrix4());
+  const partBox = partGeometry.map((g) => (g.computeBoundingBox(), g.boundingBox!.clone()));
+  // Outlines: each part's feature edges in its frame, transformed on the CPU every frame.
+  const localEdges = partGeometry.map((g) => new THREE.EdgesGeometry(g, 20).getAttribute("position").array as Float32Array);
+  const edgeStart: number[] = [];
+  let edgeFloats = 0;
+  for (const e of localEdges) {
+    edgeStart.push(edgeFloats);
+    edgeFloats += e.length;
+  }
+  const edgePositions = new Float32Array(edgeFloats);
+  const edgeGeometry = new THREE.BufferGeometry();
+  edgeGeometry.setAttribute("position", new THREE.BufferAttribute(edgePositions, 3));
+  const outlines = new THREE.LineSegments(edgeGeometry, new THREE.LineBasicMaterial({ color: 0x2e2a26, transparent: true, opacity: 0.35 }));
+  outlines.frustumCulled = false;
+  outlines.raycast = () => {}; // picking hits the parts, not their outlines
+  scene.add(outlines);
+
+  const meshes: (THREE.Mesh | null)[] = data.shapes.map((s, i) => {
+    if (partOfShape.has(i)) return null;
+    const owner = s.owner as keyof typeof robotMaterial;
+    const mesh = new THREE.Mesh(geometryOf(s), robotMaterial[owner] ?? robotMaterial.site);
     mesh.matrixAutoUpdate = false;
     mesh.name = s.name;
     scene.add(mesh);
-    meshes.push(mesh);
-    if (part) {
-      partMeshes.push(mesh);
-      meshPart.set(mesh, part);
-      const edges = new THREE.LineSegments(
-        new THREE.EdgesGeometry(mesh.geometry, 20),
-        new THREE.LineBasicMaterial({ color: 0x2e2a26, transparent: true, opacity: 0.35 })
-      );
-      edges.raycast = () => {}; // picking hits the part, not its outline
-      mesh.add(edges);
-    }
+    return mesh;
   });
 
   const pose = new Float64Array(7);
@@ -140,25 +160,43 @@ function start(data: ReportData): void {
   const v = new THREE.Vector3();
   const one = new THREE.Vector3(1, 1, 1);
   function applyTime(t: number): void {
-    for (let s = 0; s < meshes.length; ++s) {
-      const m = meshes[s];
-      if (!poseAt(tracks, s, t, pose)) {
-        m.visible = false;
+    for (let s = 0; s < data.shapes.length; ++s) {
+      const k = partOfShape.get(s);
+      const has = poseAt(tracks, s, t, pose);
+      if (k === undefined) {
+        const m = meshes[s]!;
+        m.visible = has;
+        if (!has) continue;
+        v.set(pose[0], pose[1], pose[2]);
+        q.set(pose[4], pose[5], pose[6], pose[3]);
+        m.matrix.compose(v, q, one);
+        m.matrixWorldNeedsUpdate = true;
         continue;
       }
-      m.visible = true;
+      batch.setVisibleAt(instance[k], has);
+      if (!has) continue;
       v.set(pose[0], pose[1], pose[2]);
       q.set(pose[4], pose[5], pose[6], pose[3]);
-      m.matrix.compose(v, q, one);
-      m.matrixWorldNeedsUpdate = true;
+      const M = partMatrix[k].compose(v, q, one);
+      batch.setMatrixAt(instance[k], M);
+      const e = M.elements, src = localEdges[k], o = edgeStart[k];
+      for (let i = 0; i < src.length; i += 3) {
+        const x = src[i], y = src[i + 1], z = src[i + 2];
+        edgePositions[o + i] = e[0] * x + e[4] * y + e[8] * z + e[12];
+        edgePositions[o + i + 1] = e[1] * x + e[5] * y + e[9] * z + e[13];
+        edgePositions[o + i + 2] = e[2] * x + e[6] * y + e[10] * z + e[14];
+      }
     }
+    edgeGeometry.getAttribute("position").needsUpdate = true;
   }
 
   // Ground and camera fitted to everything at the start and at the end.
+  const bounds = new THREE.Box3();
   for (const t of [t0, t1]) {
     applyTime(t);
     scene.updateMatrixWorld(true);
-    for (const m of meshes) if (m.visible) bounds.expandByObject(m);
+    for (const m of meshes) if (m && m.visible) bounds.expandByObject(m);
+    parts.forEach((_, k) => batch.getVisibleAt(instance[k]) && bounds.union(partBox[k].clone().applyMatrix4(partMatrix[k])));
   }
   if (bounds.isEmpty()) bounds.set(new THREE.Vector3(-5, -5, 0), new THREE.Vector3(5, 5, 5));
   const size = bounds.getSize(new THREE.Vector3());
@@ -229,7 +267,7 @@ function start(data: ReportData): void {
   const hooks: ViewerHooks = {
     ready: false,
     firstFrameMs: 0,
-    partCount: partMeshes.length,
+    partCount: batch.instanceCount,
     duration,
     setTime: (x: number) => setTime(x),
     play: (speed?: number) => {
@@ -239,19 +277,17 @@ function start(data: ReportData): void {
     pause: () => setPlaying(false),
     partPoses: () => {
       const out: Record<string, number[]> = {};
-      for (const m of partMeshes) {
-        const p = meshPart.get(m)!;
+      parts.forEach((p, k) => {
         const pos = new THREE.Vector3(), rot = new THREE.Quaternion(), sc = new THREE.Vector3();
-        m.matrix.decompose(pos, rot, sc);
+        batch.getMatrixAt(instance[k], new THREE.Matrix4()).decompose(pos, rot, sc);
         out[p.id] = [pos.x, pos.y, pos.z, rot.w, rot.x, rot.y, rot.z];
-      }
+      });
       return out;
     },
     screenOf: (id: string) => {
-      const m = partMeshes.find((x) => meshPart.get(x)!.id === id);
-      if (!m) return null;
-      m.geometry.computeBoundingBox();
-      const c = m.geometry.boundingBox!.getCenter(new THREE.Vector3()).applyMatrix4(m.matrix);
+      const k = parts.findIndex((p) => p.id === id);
+      if (k < 0) return null;
+      const c = partBox[k].getCenter(new THREE.Vector3()).applyMatrix4(batch.getMatrixAt(instance[k], new THREE.Matrix4()));
       const depth = c.distanceTo(camera.position);
       c.project(camera);
       if (Math.abs(c.x) > 1 || Math.abs(c.y) > 1 || c.z > 1) return null;
@@ -259,6 +295,7 @@ function start(data: ReportData): void {
       return { x: r.left + ((c.x + 1) / 2) * r.width, y: r.top + ((1 - c.y) / 2) * r.height, depth };
     },
     frameTimes: [],
+    workTimes: [],
     selected: null,
   };
   window.baustelle = hooks;
@@ -311,23 +348,18 @@ function start(data: ReportData): void {
   });
 
   // Picking.
-  let selectedMesh: THREE.Mesh | null = null;
-  let selectedMaterial: THREE.Material | null = null;
-  const highlight = new THREE.MeshLambertMaterial({ color: 0x19c3a0, emissive: 0x0b5a4a });
+  let selectedPart = -1;
+  const highlight = new THREE.Color(0x19c3a0);
   function select(p: PartInfo | null): void {
-    if (selectedMesh && selectedMaterial) selectedMesh.material = selectedMaterial;
-    selectedMesh = null;
+    if (selectedPart >= 0) batch.setColorAt(instance[selectedPart], partColour[selectedPart]);
+    selectedPart = p ? parts.indexOf(p) : -1;
     hooks.selected = p ? p.id : null;
     if (!p) {
       info.innerHTML = "<em>Click a part to see when and how it was placed.</em>";
+      dirty = true;
       return;
     }
-    const m = partMeshes.find((x) => meshPart.get(x) === p) ?? null;
-    if (m) {
-      selectedMesh = m;
-      selectedMaterial = m.material as THREE.Material;
-      m.material = highlight;
-    }
+    if (selectedPart >= 0) batch.setColorAt(instance[selectedPart], highlight);
     const row = (k: string, val: string) => `<tr><th>${k}</th><td>${val}</td></tr>`;
     const num = (x: number | null, d = 3) => (x === null ? "\u2013" : x.toFixed(d));
     info.innerHTML =
@@ -351,8 +383,9 @@ function start(data: ReportData): void {
     const r = canvas.getBoundingClientRect();
     const ndc = new THREE.Vector2(((e.clientX - r.left) / r.width) * 2 - 1, 1 - ((e.clientY - r.top) / r.height) * 2);
     raycaster.setFromCamera(ndc, camera);
-    const hit = raycaster.intersectObjects(partMeshes.filter((m) => m.visible), false)[0];
-    select(hit ? meshPart.get(hit.object)! : null);
+    const hit = raycaster.intersectObject(batch, false)[0];
+    const k = hit && hit.batchId !== undefined ? instance.indexOf(hit.batchId) : -1;
+    select(k >= 0 ? parts[k] : null);
   });
 
   function resize(): void {
@@ -382,10 +415,12 @@ function start(data: ReportData): void {
     lastFrame = now;
     if (!dirty) return;
     dirty = false;
+    const w0 = performance.now();
     applyTime(t);
     timeLabel.textContent = `${fmtTime(t - t0)} / ${fmtTime(duration)}`;
     stepLabel.textContent = `${placedBy(t)} of ${data.parts.length} parts placed`;
     renderer.render(scene, camera);
+    if (playing) hooks.workTimes.push(performance.now() - w0);
     if (!hooks.ready) {
       hooks.ready = true;
       hooks.firstFrameMs = performance.now();

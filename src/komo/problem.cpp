@@ -108,6 +108,7 @@ void KomoProblem::buildSlices() {
     s.grasp.assign(ns, -1);
     s.tool_rule.assign(ns, {{0, 0}});
     s.ground_skip.assign(ns, 0);
+    s.near_target.assign(ns, 0);
     return s;
   };
   if (kind_ == BoundKind::kPose) {
@@ -125,6 +126,7 @@ void KomoProblem::buildSlices() {
         const bool self = schedule_[i].place == k;
         s.mode[i] = before || self ? PartMode::kPlaced : PartMode::kStock;
         if (self) s.tool_rule[i][kMobile] = 2;  // touch and fitPose put the gripper there
+        if (self) s.near_target[i] = 1;
       }
       action_slice_[k] = static_cast<int>(slices_.size());
       grasp_of_action_[k] = static_cast<int>(grasps_.size());
@@ -182,6 +184,10 @@ void KomoProblem::buildSlices() {
       const int e_lift = p.lift >= 0 ? endOf(p.lift) : e_pick + 1;
       if (t == e_pick) s.ground_skip[i] = 2;
       if (t > e_pick && t < e_lift) s.ground_skip[i] = 1;
+      // In P_full the slice before the place equals it (zero velocity): the held part is at its
+      // target, where its clearance to the ground and its placed neighbours is only the part
+      // scale's gap (a few cm for bricks): margin 0 there, blended in from the slice before.
+      if ((full && t == e_pl - 1) || t == e_pl) s.near_target[i] = 1;
     }
     slices_.push_back(std::move(s));
   }
@@ -699,6 +705,21 @@ double KomoProblem::groundFactor(int slice, int sub, int sched) const {
   return (1.0 - u) * std::max(a, 0.0) + u * std::max(b, 0.0);
 }
 
+double KomoProblem::mobileToolTargetFactor(int slice, int sub) const {
+  double f = 1.0;
+  for (int i = 0; i < static_cast<int>(schedule_.size()); ++i)
+    f = std::min(f, targetFactor(slice, sub, i));
+  return f;
+}
+
+double KomoProblem::targetFactor(int slice, int sub, int sched) const {
+  const auto factor = [&](int t) { return slices_[t].near_target[sched] ? 0.0 : 1.0; };
+  const double a = factor(slice);
+  if (sub == 0) return a;
+  const double u = static_cast<double>(sub) / substeps_;
+  return (1.0 - u) * a + u * factor(slice + 1);
+}
+
 bool KomoProblem::staticPartAt(int slice, int sched, Pose& X_WP) const {
   const PartMode m = slices_[slice].mode[sched];
   if (m == PartMode::kStock) {
@@ -1077,17 +1098,20 @@ void KomoProblem::evalCollisionStatic(Objective& o) {
     const RobotData& data = dataAt(r, t, o.sub);
     for (const int b : robot.moving_bodies) {
       const Carrier c{r, model.bodies[b].link, -1, t, o.sub};
-      againstStatic(model.bodies[b].shape, data.X_WS[b], c, options_.robot_margin,
-                    robot.is_tool_body[b] ? r : -1, -1, !robot.ground_contact[b],
-                    options_.robot_margin, &body_names_[r][b]);
+      // The gripper placing a part reaches between its placed neighbours: margin 0 there.
+      const double m = r == kMobile && robot.is_tool_body[b]
+                           ? options_.robot_margin * mobileToolTargetFactor(t, o.sub)
+                           : options_.robot_margin;
+      againstStatic(model.bodies[b].shape, data.X_WS[b], c, m, robot.is_tool_body[b] ? r : -1, -1,
+                    !robot.ground_contact[b], options_.robot_margin, &body_names_[r][b]);
     }
   } else {
     const int i = o.sched;
     const Pose X_WP = graspWorldPose(t, o.grasp, o.sub);
     const double ground = groundFactor(t, o.sub, i);
-    againstStatic(scene_.part_shape[schedule_[i].part], X_WP, heldCarrier(t, i, o.sub),
-                  options_.part_margin, -1, i, ground >= 0, ground * options_.part_margin,
-                  &part_names_[i]);
+    const double margin = options_.part_margin * targetFactor(t, o.sub, i);
+    againstStatic(scene_.part_shape[schedule_[i].part], X_WP, heldCarrier(t, i, o.sub), margin, -1,
+                  i, ground >= 0, ground * margin, &part_names_[i]);
   }
   o.value[0] = g;
 }

@@ -249,6 +249,7 @@ class KomoProblem final : public NlpProblem {
     /// Per scheduled part: relaxation of (tool of robot r, part): 0 normal, 1 margin 0, 2 skip.
     std::vector<std::array<char, kNumRobots>> tool_rule;
     std::vector<char> ground_skip;  ///< per scheduled part, vs the ground: as tool_rule
+    std::vector<char> near_target;  ///< per scheduled part: held at its target (margin 0)
   };
   /// What a world point moves with, for its Jacobian.
   struct Carrier {
@@ -304,6 +305,10 @@ class KomoProblem final : public NlpProblem {
   /// Margin factor of (tool of robot, scheduled part) at a slice or substep: 1 normal, 0 contact
   /// allowed, < 0 skipped (held); and of (held part, ground).
   double toolFactor(int slice, int sub, int sched, int robot) const;
+  /// 0 at a slice where held part sched is at its target, 1 otherwise (blended in between).
+  /// min over the scheduled parts of targetFactor: the gripper's margin factor.
+  double mobileToolTargetFactor(int slice, int sub) const;
+  double targetFactor(int slice, int sub, int sched) const;
   double groundFactor(int slice, int sub, int sched) const;
   Eigen::Ref<const Eigen::VectorXd> q(const Eigen::VectorXd& x, int slice, int robot) const;
   /// Accumulates (margin - d) and the gradient for one pair if d < margin.

@@ -86,9 +86,14 @@ class PhaseContext {
       space->addSubspace(real, 1.0);
       real_sub_ = sub++;
     }
+    // A continuous joint's angle weighs with the radius its tracked points turn on (at the
+    // phase's start): distances in the space then approximate tool travel in m (the crane's
+    // slew moves the hook tens of metres per radian).
     for (Dim& d : dims_)
       if (d.continuous) {
-        space->addSubspace(std::make_shared<ob::SO2StateSpace>(), 1.0);
+        const double weight =
+            o.weigh_angles ? std::max(0.1, validity_.trackedRadius(d.robot, d.qi)) : 1.0;
+        space->addSubspace(std::make_shared<ob::SO2StateSpace>(), weight);
         d.sub = sub++;
       }
     for (Dim& d : dims_)
@@ -96,9 +101,6 @@ class PhaseContext {
     space->lock();
     space_ = space;
     for (int r = 0; r < kNumRobots; ++r) q_[r] = validity_.from(r);
-    const int depth = kMaxDepth + 1;
-    mid_.assign(depth, Eigen::VectorXd(dims()));
-    mid_points_.assign(depth, {});
     y1_.resize(dims());
     y2_.resize(dims());
   }
@@ -188,18 +190,47 @@ class PhaseContext {
     return m;
   }
 
+  // Breadth-first bisection (coarse to fine, like OMPL's discrete validator: a collision is
+  // met early): an interval is split while its ends' tracked points are more than the
+  // resolution apart. Nodes are pooled across calls.
   bool bisect(const Eigen::VectorXd& y_a, const std::vector<Vec3>& p_a, const Eigen::VectorXd& y_b,
-              const std::vector<Vec3>& p_b, int depth) {
-    if (maxDisplacement(p_a, p_b) <= resolution_) return true;
-    if (depth >= kMaxDepth) return false;
-    Eigen::VectorXd& y_m = mid_[depth];
-    y_m = 0.5 * (y_a + y_b);
-    set(y_m);
-    if (!validity_.valid()) return false;
-    validity_.trackedPoints(mid_points_[depth]);
-    return bisect(y_a, p_a, y_m, mid_points_[depth], depth + 1) &&
-           bisect(y_m, mid_points_[depth], y_b, p_b, depth + 1);
+              const std::vector<Vec3>& p_b, int) {
+    used_ = 0;
+    const int a = node(y_a, p_a), b = node(y_b, p_b);
+    queue_.clear();
+    queue_.push_back({a, b, 0});
+    for (std::size_t head = 0; head < queue_.size(); ++head) {
+      const Interval iv = queue_[head];
+      if (maxDisplacement(nodes_[iv.a].p, nodes_[iv.b].p) <= resolution_) continue;
+      if (iv.depth >= kMaxDepth) return false;
+      const int m = used_++;
+      if (m >= static_cast<int>(nodes_.size())) nodes_.push_back({});
+      nodes_[m].y = 0.5 * (nodes_[iv.a].y + nodes_[iv.b].y);
+      set(nodes_[m].y);
+      if (!validity_.valid()) return false;
+      validity_.trackedPoints(nodes_[m].p);
+      queue_.push_back({iv.a, m, iv.depth + 1});
+      queue_.push_back({m, iv.b, iv.depth + 1});
+    }
+    return true;
   }
+  int node(const Eigen::VectorXd& y, const std::vector<Vec3>& p) {
+    const int m = used_++;
+    if (m >= static_cast<int>(nodes_.size())) nodes_.push_back({});
+    nodes_[m].y = y;
+    nodes_[m].p = p;
+    return m;
+  }
+  struct Node {
+    Eigen::VectorXd y;
+    std::vector<Vec3> p;
+  };
+  struct Interval {
+    int a = 0, b = 0, depth = 0;
+  };
+  std::vector<Node> nodes_;
+  std::vector<Interval> queue_;
+  int used_ = 0;
 
   PhaseValidity validity_;
   double resolution_;
@@ -207,8 +238,6 @@ class PhaseContext {
   int real_sub_ = -1;
   ob::StateSpacePtr space_;
   std::array<Eigen::VectorXd, kNumRobots> q_;
-  std::vector<Eigen::VectorXd> mid_;
-  std::vector<std::vector<Vec3>> mid_points_;
   std::vector<Vec3> points_a_, points_b_;
   Eigen::VectorXd y1_, y2_;
 };
@@ -532,7 +561,10 @@ RrtBoundResult solveRrt(const komo::Scene& scene, const komo::Skeleton& skeleton
   if (!bound.feasible) bound.reason = "P_RRT path failed the re-check: " + bound.recheck.summary();
 
   if (bound.feasible && rrt.smooth) {
-    komo::BoundResult smooth = komo::solveFullFrom(scene, skeleton, start, options, path);
+    komo::BoundOptions smoothing = options;
+    smoothing.komo.collision_substeps =
+        std::max(options.komo.collision_substeps, rrt.smoothing_substeps);
+    komo::BoundResult smooth = komo::solveFullFrom(scene, skeleton, start, smoothing, path);
     bound.solves += smooth.solves;
     bound.recheck_seconds += smooth.recheck_seconds;
     if (smooth.feasible) {

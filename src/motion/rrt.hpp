@@ -37,10 +37,18 @@ struct RrtOptions {
   /// other) per phase; a phase without a path after these is reported as not found.
   int max_iterations = 2000;
   int shortcut_attempts = 60;  ///< random vertex pairs tried per phase
-  /// RRT-Connect's step (OMPL's range, in the state space's metric: m and rad); 0 = OMPL's
-  /// default (a fifth of the space's extent).
-  double range = 0.0;
+  /// RRT-Connect's step (OMPL's range) in the state space's metric (m of prismatic joints,
+  /// weighted radians, see weigh_angles: about m of tool travel); 0 = OMPL's default, a fifth of
+  /// the space's extent (tens of metres here, whose long failing edges cost many checks).
+  double range = 5.0;
+  /// Weigh each continuous joint's SO(2) distance by the radius its tracked points turn on, so
+  /// that the state space's metric (nearest neighbours, range) approximates tool travel in m.
+  bool weigh_angles = true;
   bool smooth = true;  ///< final P_full from the RRT path
+  /// Collision samples per slice interval of the smoothing P_full (KomoOptions::
+  /// collision_substeps, at least): as many as the re-check takes, so that the smoothed path
+  /// does not cut the corners the RRT path went around (P_full's default 2 does, at walls).
+  int smoothing_substeps = 5;
   /// For comparisons only (bench): OMPL's RRT-Connect with its own defaults (its discrete motion
   /// validator at 1% of the space's extent, its sampler and RNG, GNAT nearest neighbours, time
   /// budget t_max only). Not reproducible and not resolution-checked.

@@ -1,5 +1,6 @@
 #include "motion/validity.hpp"
 
+#include <algorithm>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -174,6 +175,23 @@ void PhaseValidity::trackedPoints(std::vector<Vec3>& out) const {
     if (t.held < 0 || !t.moves) continue;
     for (const Vec3& v : scene_.polytope(held_[t.held].part).vertices) out[k++] = t.X * v;
   }
+}
+
+double PhaseValidity::trackedRadius(int robot, int qi) const {
+  const RobotData& d = data_[robot];
+  const int j = scene_.model(robot).q_joint[qi];
+  const Vec3& p = d.p_WJ[j];
+  const Vec3& a = d.a_WJ[j];
+  const auto radius = [&](const Vec3& x) {
+    const Vec3 v = x - p;
+    return (v - v.dot(a) * a).norm();
+  };
+  double r = radius(d.X_WL[scene_.robots[robot].tool_frame].translation());
+  for (const Thing& t : things_)
+    if (t.held >= 0 && held_[t.held].robot == robot)
+      for (const Vec3& v : scene_.polytope(held_[t.held].part).vertices)
+        r = std::max(r, radius(t.X * v));
+  return r;
 }
 
 }  // namespace baustelle::motion

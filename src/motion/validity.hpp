@@ -46,6 +46,9 @@ class PhaseValidity {
   /// origins of the moving robots and the vertices of the parts they hold), for the state set
   /// last; out is resized once.
   void trackedPoints(std::vector<Vec3>& out) const;
+  /// Largest distance (m) of robot's tracked points (its tool origin, the part it holds) from the
+  /// axis of its joint behind q entry qi, for the state set last: the travel per radian.
+  double trackedRadius(int robot, int qi) const;
   /// Number of tracked points.
   int numTrackedPoints() const { return num_tracked_; }
   /// The first failing pair of the last invalid state ("" if none), for diagnostics.

@@ -51,7 +51,7 @@ struct Case {
   BoundResult seq;
 };
 
-Case footCase(const char* id, std::uint64_t seed) {
+Case makeFootCase(const char* id, std::uint64_t seed) {
   const auto& w = test::pavilion();
   const int part = w.design.indexOf(id);
   Case c{test::sceneFor(w, {part}, test::neighboursBelow(w.design, part)),
@@ -60,6 +60,12 @@ Case footCase(const char* id, std::uint64_t seed) {
          {}};
   std::mt19937_64 rng(seed);
   c.seq = solveSequence(c.scene, c.skeleton, c.start, BoundOptions{}, rng);
+  return c;
+}
+
+// P371 with its P_seq solution, computed once per test binary (copies are cheap enough).
+const Case& footCase() {
+  static const Case c = makeFootCase("P371", 1);
   return c;
 }
 
@@ -98,8 +104,8 @@ double minCrossDistance(const Scene& scene, const Solution& sol, int sub) {
 // low over the ground. A slotted wall (two boxes of 12 m height leaving a 3 m slot, which the
 // straight sweep misses) stands across the middle of that sweep; the switch configurations stay
 // clear of it (checked).
-Case slottedWallCase() {
-  Case c = footCase("P371", 1);
+Case makeSlottedWallCase() {
+  Case c = footCase();
   const Solution& s = c.seq.solution;
   Pose X_HP;
   for (const auto& g : s.grasps)
@@ -143,8 +149,13 @@ RrtOptions testRrtOptions() {
   return rrt;
 }
 
+const Case& slottedWallCase() {
+  static const Case c = makeSlottedWallCase();
+  return c;
+}
+
 TEST(Rrt, NarrowPassageFullFailsRrtWithSmoothingSucceeds) {
-  const Case c = slottedWallCase();
+  const Case& c = slottedWallCase();
   ASSERT_TRUE(c.seq.feasible) << c.seq.reason;
   // The P_seq switch configurations are valid in the walled scene ...
   const RecheckReport seq_check = recheckSolution(c.scene, c.seq.solution);
@@ -186,7 +197,7 @@ TEST(Rrt, NarrowPassageFullFailsRrtWithSmoothingSucceeds) {
 // at 5x the re-check's resolution, with zero velocity at the switches, and in the handover phase
 // both robots move (compound space) without ever touching each other beyond the tolerance.
 TEST(Rrt, CompoundSpaceBothRobotsNeverCollide) {
-  const Case c = slottedWallCase();
+  const Case& c = slottedWallCase();
   ASSERT_TRUE(c.seq.feasible) << c.seq.reason;
   BoundOptions options;
   RrtOptions rrt = testRrtOptions();
@@ -209,7 +220,7 @@ TEST(Rrt, CompoundSpaceBothRobotsNeverCollide) {
 // The mobile robot's handover and place configurations inside a ring of 9 m walls, its start
 // outside: P_seq's switch configurations are valid (it jumps), no motion connects them.
 TEST(Rrt, EnclosedTargetNotFoundWithinTheBudget) {
-  Case c = footCase("P371", 1);
+  Case c = footCase();
   ASSERT_TRUE(c.seq.feasible) << c.seq.reason;
   const Solution& s = c.seq.solution;
   const int part = c.skeleton[0].part;
@@ -261,7 +272,7 @@ TEST(Rrt, EnclosedTargetNotFoundWithinTheBudget) {
 
 // The same seed gives the same path (no draw from OMPL's global RNG); another seed another path.
 TEST(Rrt, ReproducibleForTheSameSeed) {
-  const Case c = slottedWallCase();
+  const Case& c = slottedWallCase();
   ASSERT_TRUE(c.seq.feasible) << c.seq.reason;
   BoundOptions options;
   RrtOptions rrt = testRrtOptions();
@@ -287,7 +298,7 @@ TEST(Rrt, ReproducibleForTheSameSeed) {
 // (which the re-check flags for wall A): some slices invalid because of wall A, the switch
 // configurations valid.
 TEST(Validity, AgreesWithTheRecheckAlongAPath) {
-  const Case c = slottedWallCase();
+  const Case& c = slottedWallCase();
   ASSERT_TRUE(c.seq.feasible) << c.seq.reason;
   BoundOptions options;
   KomoProblem problem(c.scene, c.skeleton, c.start, BoundKind::kFull, options.komo);

@@ -380,6 +380,10 @@ class Verifier {
     }
     report_.parts_placed = 0;
     for (const double t : placed_at) report_.parts_placed += t < kInf;
+    if (c_.complete && report_.parts_placed < c_.numParts())
+      add(c_.t.back(), "placement", "",
+          fmt::format("the plan says it is complete but places {} of {} parts",
+                      report_.parts_placed, c_.numParts()));
   }
 
   void checkStability() {

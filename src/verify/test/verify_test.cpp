@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstdlib>
+#include <fstream>
 
 #include "design/error.hpp"
 #include "plan_fixture.hpp"
@@ -302,6 +304,15 @@ TEST(LoadPlan, RejectsBadInputNamingThePath) {
     p["robots"]["mobile"]["joints"][2] = "wheel";
     expectError(p, "/robots/mobile/joints/2");
   }
+}
+
+// For tests/cli/verify_cli.sh: writes the fixture plan to $BAUSTELLE_VERIFY_WRITE_PLAN.
+TEST(Fixture, WritesThePlanWhenAsked) {
+  const char* path = std::getenv("BAUSTELLE_VERIFY_WRITE_PLAN");
+  if (path == nullptr) GTEST_SKIP() << "BAUSTELLE_VERIFY_WRITE_PLAN not set";
+  std::ofstream out(path);
+  out << pavilionPlan().dump(1) << "\n";
+  ASSERT_TRUE(out.good()) << path;
 }
 
 }  // namespace

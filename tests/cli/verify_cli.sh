@@ -1,0 +1,74 @@
+#!/usr/bin/env bash
+# `baustelle verify` and `baustelle export` on a real plan (komo-made trajectories for two
+# pavilion parts, written by the verify unit tests' fixture): the plan verifies (0) as a partial
+# plan, mutated plans fail (1) with the violation named, bad input is 2; the export is a valid
+# baustelle-frames document. When the planner works, a tiny planned design verifies too.
+source "$(dirname "$0")/common.bash"
+
+TESTBIN=$(dirname "$BIN")/verify_test
+if [[ ! -x $TESTBIN ]]; then
+  fail "$TESTBIN missing (build with the tests)"
+  finish
+fi
+BAUSTELLE_VERIFY_WRITE_PLAN="$TMP/plan.json" "$TESTBIN" --gtest_filter='Fixture.*' >/dev/null ||
+  fail "writing the fixture plan"
+P=$TMP/plan.json
+
+expect_exit 0 "plan verifies: 2 of 376 parts placed" -- "$BIN" verify "$P" --partial
+expect_exit 0 "stability: " -- "$BIN" verify "$P" --partial
+# Without --partial the parts left are violations.
+expect_exit 1 "P000: never placed" -- "$BIN" verify "$P" --no-stability
+"$BIN" verify "$P" --partial --json "$TMP/report.json" -q >/dev/null || fail "verify --json"
+jq -e '.format == "baustelle-verify" and .ok == true and .parts_placed == 2 and
+       .states_checked > .samples and .stability.checked == true' "$TMP/report.json" >/dev/null ||
+  fail "JSON report: $(head -c 400 "$TMP/report.json")"
+
+# Mutations: a joint over its limit, a sample out of time order, a part placed twice, a grasp
+# 5 cm off at the handover, the mobile base driven through the placed P364.
+jq '.trajectory.crane[100][1] = 60' "$P" >"$TMP/limit.json"
+expect_exit 1 "joint_limit +crane/crane_trolley" -- "$BIN" verify "$TMP/limit.json" --partial
+jq '.trajectory.t[50] = .trajectory.t[49]' "$P" >"$TMP/time.json"
+expect_exit 1 "  time  " -- "$BIN" verify "$TMP/time.json" --partial
+jq '.placements += [.placements[1] | .t = 1e9]' "$P" >"$TMP/twice.json"
+expect_exit 1 "P347: placed 2 times" -- "$BIN" verify "$TMP/twice.json" --partial
+jq '(.grasps[] | select(.part == "P364" and .robot == "mobile") | .p_HP[0]) += 0.05' "$P" \
+  >"$TMP/handover.json"
+expect_exit 1 "handover +P364, crane, mobile: the part's poses from the two holders off by 50" -- \
+  "$BIN" verify "$TMP/handover.json" --partial
+jq '.placements[0].part = "P347"' "$P" >"$TMP/support.json"
+expect_exit 1 "support +P347" -- "$BIN" verify "$TMP/support.json" --partial
+
+# Bad input.
+expect_exit 2 "cannot read" -- "$BIN" verify "$TMP/missing.json"
+echo '{"format": "baustelle-plan", "version": 2}' >"$TMP/v2.json"
+expect_exit 2 "/version: unsupported version" -- "$BIN" verify "$TMP/v2.json"
+echo '{"format": "baustelle-plan", "version": 1,' >"$TMP/broken.json"
+expect_exit 2 "not valid JSON" -- "$BIN" verify "$TMP/broken.json"
+jq 'del(.trajectory.t)' "$P" >"$TMP/no_t.json"
+expect_exit 2 "/trajectory: missing key \"t\"" -- "$BIN" verify "$TMP/no_t.json"
+"$BIN" generate wall --param bricks=2 --param courses=1 --out "$TMP/wall.json" >/dev/null ||
+  fail "generate wall"
+expect_exit 2 "/design/hash" -- "$BIN" verify "$P" --design "$TMP/wall.json"
+
+# Export.
+expect_exit 0 "written" -- "$BIN" export "$P" --frames "$TMP/frames.json"
+jq -e --slurpfile plan "$P" '.format == "baustelle-frames" and .version == 1 and
+       (.samples | length) == ($plan[0].trajectory.t | length) and
+       (.shapes | length) > 376 and (.samples[0].poses | length) == (.shapes | length)' \
+  "$TMP/frames.json" >/dev/null || fail "frames document"
+expect_exit 0 "written" -- "$BIN" export "$P" --frames "$TMP/small.json" --stride 10 --only-moving
+jq -e '(.samples | length) < 40 and ([.samples[1].poses[] | select(. == null)] | length) > 300' \
+  "$TMP/small.json" >/dev/null || fail "strided, only-moving frames"
+expect_exit 2 "stride" -- "$BIN" export "$P" --frames "$TMP/x.json" --stride 0
+
+# The planner end to end, when it can plan a tiny design.
+if "$BIN" plan --help >/dev/null 2>&1; then
+  "$BIN" generate tower --param levels=2 --param blocks_per_level=1 --out "$TMP/tower.json" \
+    >/dev/null || fail "generate tower"
+  if "$BIN" plan "$TMP/tower.json" --out "$TMP/tower.plan.json" >"$TMP/plan.log" 2>&1; then
+    expect_exit 0 "plan verifies" -- "$BIN" verify "$TMP/tower.plan.json"
+  else
+    echo "note: baustelle plan did not plan the tower ($(tail -1 "$TMP/plan.log")); skipped"
+  fi
+fi
+finish

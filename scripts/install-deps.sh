@@ -9,6 +9,7 @@ packages=(
   coinor-libclp-dev coinor-libipopt-dev libglpk-dev
   nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libtbb-dev
   liburdfdom-dev libtinyobjloader-dev libgtest-dev libgmock-dev libbenchmark-dev
+  jq
   chromium
 )
 # Node.js (with npm) builds the report viewer. The base image has nodesource's nodejs 20, which

@@ -1,9 +1,11 @@
 #include "planner/planner.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <map>
+#include <memory>
 #include <random>
 
 #include <fmt/format.h>
@@ -212,7 +214,7 @@ class Planner {
           ++n_h;
           successes = 0;
         }
-        status.planner_state = {{"n_h", n_h}, {"successes_in_row", successes}};
+        status.planner_state = plannerState(n_h, successes);
         status.statistics = statistics(doc);
         doc.write(out_path, status);
         report(fmt::format("placed {} ({})", fmt::join(idsOf(a.chosen.parts), " "), a.bound_used));
@@ -237,7 +239,7 @@ class Planner {
       break;
     }
     status.complete = placedCount() == design_.size();
-    status.planner_state = {{"n_h", n_h}, {"successes_in_row", successes}};
+    status.planner_state = plannerState(n_h, successes);
     status.statistics = statistics(doc);
     doc.write(out_path, status);
 
@@ -397,7 +399,28 @@ class Planner {
     return a;
   }
 
-  void fail(const Candidate& cand, const std::string& reason) {
+  /// The bounds' reasons name their wall time ("... in 0.012 s"); the plan keeps only what
+  /// does not depend on the machine (docs/plan-format.md), so those are cut.
+  static std::string withoutTimes(const std::string& text) {
+    std::string out;
+    for (std::size_t i = 0; i < text.size();) {
+      if (text.compare(i, 4, " in ") == 0) {
+        std::size_t j = i + 4;
+        while (j < text.size() &&
+               (std::isdigit(static_cast<unsigned char>(text[j])) || text[j] == '.'))
+          ++j;
+        if (j > i + 4 && text.compare(j, 2, " s") == 0) {
+          i = j + 2;
+          continue;
+        }
+      }
+      out += text[i++];
+    }
+    return out;
+  }
+
+  void fail(const Candidate& cand, const std::string& reason_with_times) {
+    const std::string reason = withoutTimes(reason_with_times);
     // A single-part candidate's failure is that part's; a longer one's is only recorded for
     // parts with no reason yet (the horizon is shortened and they are tried alone).
     for (const int p : cand.parts) {
@@ -476,6 +499,25 @@ class Planner {
   }
 
  public:
+  /// What --resume needs beyond the subgoals: the horizon state and the parts that failed
+  /// (they are tried last), so a resumed run ranks exactly as the uninterrupted one.
+  nlohmann::json plannerState(int n_h, int successes) const {
+    nlohmann::json failing = nlohmann::json::array();
+    for (const auto& [p, reason] : last_failure_)
+      failing.push_back(
+          {{"part", design_.parts[p].id}, {"reason", reason}, {"failing", failing_[p] != 0}});
+    return {{"n_h", n_h}, {"successes_in_row", successes}, {"failures", failing}};
+  }
+
+  void restoreState(const nlohmann::json& state) {
+    for (const nlohmann::json& f : state.value("failures", nlohmann::json::array())) {
+      const int p = design_.indexOf(f.value("part", ""));
+      if (p < 0) continue;
+      last_failure_[p] = f.value("reason", "");
+      failing_[p] = f.value("failing", false) ? 1 : 0;
+    }
+  }
+
   void setStart(const Eigen::VectorXd& crane, const Eigen::VectorXd& mobile) {
     last_crane_ = crane;
     last_mobile_ = mobile;
@@ -580,9 +622,11 @@ PlanResult runPlanner(const PlanInput& input, const PlannerOptions& options_in,
                       const ProgressCallback& progress) {
   PlannerOptions options = options_in;
   std::uint64_t seed = seed_in;
+  std::unique_ptr<PlanDocument> resumed;
   if (resume) {
-    options = optionsFromJson(resume->at("options"), resume_file);
-    seed = resume->at("seed").get<std::uint64_t>();
+    resumed = std::make_unique<PlanDocument>(PlanDocument::fromJson(*resume, resume_file));
+    options = optionsFromJson(resumed->header().options, resume_file);
+    seed = resumed->header().seed;
   }
   validate(options);
   Planner planner(input, options, seed);
@@ -592,7 +636,7 @@ PlanResult runPlanner(const PlanInput& input, const PlannerOptions& options_in,
     planner.setStart(header.q_crane_start, header.q_mobile_start);
     return planner.run(doc, out_path, options.n_max, 0, progress);
   }
-  PlanDocument doc = PlanDocument::fromJson(*resume, resume_file);
+  PlanDocument& doc = *resumed;
   requireSame(doc.header().design.at("hash"), header.design.at("hash"), resume_file, "design.hash",
               "design");
   requireSame(doc.header().robots, header.robots, resume_file, "robots", "robot team or site");
@@ -601,6 +645,7 @@ PlanResult runPlanner(const PlanInput& input, const PlannerOptions& options_in,
     if (input.design->indexOf(id) < 0)
       throw InputError(resume_file, "placements", fmt::format("unknown part '{}'", id));
   planner.setStart(doc.lastCrane(), doc.lastMobile());
+  planner.restoreState(resume->value("planner_state", nlohmann::json::object()));
   const nlohmann::json state = resume->value("planner_state", nlohmann::json::object());
   const int n_h = std::clamp(state.value("n_h", options.n_max), 1, options.n_max);
   const int successes = state.value("successes_in_row", 0);

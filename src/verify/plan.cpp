@@ -103,9 +103,14 @@ Design loadPlanDesign(const Reader& r, const nlohmann::json& plan,
   if (!override_path.empty()) {
     design = loadDesign(override_path);
     from = override_path;
-  } else if (d.contains("file") && d["file"].is_string()) {
+  } else if (d.contains("file") && d["file"].is_string() &&
+             (std::filesystem::exists(d["file"].get<std::string>()) ||
+              std::filesystem::exists(std::filesystem::path(r.file).parent_path() /
+                                      d["file"].get<std::string>()) ||
+              !(d.contains("origin") && d["origin"].is_object()))) {
+    // As given to the planner: relative to the working directory, else to the plan's folder;
+    // when it is in neither place, the design is regenerated from its origin if it has one.
     std::string path = d["file"].get<std::string>();
-    // As given to the planner: relative to the working directory, else to the plan's folder.
     if (!std::filesystem::exists(path)) {
       const auto beside = std::filesystem::path(r.file).parent_path() / path;
       if (std::filesystem::exists(beside)) path = beside.string();

@@ -2,7 +2,7 @@
 # `baustelle verify` and `baustelle export` on a real plan (komo-made trajectories for two
 # pavilion parts, written by the verify unit tests' fixture): the plan verifies (0) as a partial
 # plan, mutated plans fail (1) with the violation named, bad input is 2; the export is a valid
-# baustelle-frames document. When the planner works, a tiny planned design verifies too.
+# baustelle-frames document; a two-brick wall planned by `baustelle plan` verifies.
 source "$(dirname "$0")/common.bash"
 
 TESTBIN=$(dirname "$BIN")/verify_test
@@ -61,14 +61,14 @@ jq -e '(.samples | length) < 40 and ([.samples[1].poses[] | select(. == null)] |
   "$TMP/small.json" >/dev/null || fail "strided, only-moving frames"
 expect_exit 2 "stride" -- "$BIN" export "$P" --frames "$TMP/x.json" --stride 0
 
-# The planner end to end, when it can plan a tiny design.
-if "$BIN" plan --help >/dev/null 2>&1; then
-  "$BIN" generate tower --param levels=2 --param blocks_per_level=1 --out "$TMP/tower.json" \
-    >/dev/null || fail "generate tower"
-  if "$BIN" plan "$TMP/tower.json" --out "$TMP/tower.plan.json" >"$TMP/plan.log" 2>&1; then
-    expect_exit 0 "plan verifies" -- "$BIN" verify "$TMP/tower.plan.json"
-  else
-    echo "note: baustelle plan did not plan the tower ($(tail -1 "$TMP/plan.log")); skipped"
-  fi
-fi
+# The planner end to end: a two-brick wall, planned and verified (the design from the file
+# named in the plan, from --design, and regenerated from its origin).
+"$BIN" plan --design "$TMP/wall.json" --out "$TMP/wall.plan.json" --no-progress >"$TMP/plan.log" 2>&1 ||
+  fail "baustelle plan of the two-brick wall: $(tail -3 "$TMP/plan.log")"
+expect_exit 0 "plan verifies: 2 of 2 parts placed \(complete\)" -- "$BIN" verify "$TMP/wall.plan.json"
+mv "$TMP/wall.json" "$TMP/wall.moved.json"
+expect_exit 0 "plan verifies" -- "$BIN" verify "$TMP/wall.plan.json" --design "$TMP/wall.moved.json"
+expect_exit 0 "plan verifies" -- "$BIN" verify "$TMP/wall.plan.json"  # file gone: origin
+jq '.design.file = null' "$TMP/wall.plan.json" >"$TMP/wall.origin.plan.json"
+expect_exit 0 "plan verifies" -- "$BIN" verify "$TMP/wall.origin.plan.json"
 finish

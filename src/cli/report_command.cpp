@@ -122,10 +122,12 @@ void addReportCommand(CLI::App& app, int* exit_code) {
           designs.push_back(std::make_unique<Design>(planDesign(plan, path, *design)));
           if (k == 0) {
             nlohmann::json doc = readJson(*frames);
-            if (doc.is_object() && doc.value("design", designs[0]->name) != designs[0]->name)
+            // Frames name their design; refuse another design's frames (parts would not match).
+            if (doc.is_object() && doc.contains("design") && doc["design"].is_string() &&
+                doc["design"].get<std::string>() != designs[0]->name)
               throw InputError(*frames, "/design",
                                fmt::format("frames of design \"{}\", the plan's is \"{}\"",
-                                           doc.value("design", ""), designs[0]->name));
+                                           doc["design"].get<std::string>(), designs[0]->name));
             replay = replayFromFrames(doc, *frames);
           }
         }

@@ -36,7 +36,19 @@ expect_exit 2 "cut.json" -- "$BIN" report "$TMP/a.plan.json" --frames "$TMP/cut.
 expect_exit 2 "out" -- "$BIN" report "$TMP/a.plan.json"
 
 # The page in a real browser.
-if ! node "$SRC/tests/browser/report_test.mjs" "$TMP/report" "$TMP/arch.json" "$ART"; then
-  fail "browser test (see above; screenshot in $ART)"
+if ! node "$SRC/tests/browser/report_test.mjs" "$TMP/report" "$TMP/arch.json" "$ART/synthetic"; then
+  fail "browser test of the synthetic plan (see above; screenshot in $ART/synthetic)"
+fi
+
+# A real plan (baustelle plan, 3 bricks), replayed through the verifier's frames export (robots'
+# collision shapes from the URDFs), with the equilibrium verdicts.
+expect_exit 0 "complete" -- "$BIN" plan --generate wall --param bricks=3 --param courses=1 --out "$TMP/wall.plan.json" --no-progress
+expect_exit 0 "" -- "$BIN" generate wall --param bricks=3 --param courses=1 --out "$TMP/wall.json"
+expect_exit 0 "index.html" -- "$BIN" report "$TMP/wall.plan.json" --out "$TMP/wall" --stability --stride 2
+grep -q '"owner":"crane"' "$TMP/wall/data.js" || fail "the real plan's report has no crane shapes"
+grep -q '"owner":"mobile"' "$TMP/wall/data.js" || fail "the real plan's report has no mobile robot shapes"
+grep -q '"stable":true' "$TMP/wall/data.js" || fail "no stability verdicts with --stability"
+if ! node "$SRC/tests/browser/report_test.mjs" "$TMP/wall" "$TMP/wall.json" "$ART/wall"; then
+  fail "browser test of a real plan (see above; screenshot in $ART/wall)"
 fi
 finish

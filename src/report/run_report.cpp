@@ -276,9 +276,11 @@ std::vector<Figure> runFigures(const std::vector<RunData>& runs,
     horizon.push_back(std::move(h));
     cumulative.push_back(std::move(c));
   }
+  ChartFrame horizon_frame{"Horizon n_h over the run", "parts placed", "n_h"};
+  horizon_frame.integer_y = true;
   figures.push_back({"horizon.svg",
                      "Horizon n_h of each committed subgoal over the run (parts placed before it).",
-                     lineChartSvg({"Horizon n_h over the run", "parts placed", "n_h"}, horizon)});
+                     lineChartSvg(horizon_frame, horizon)});
   figures.push_back({"cumulative_time.svg",
                      "Cumulative planning time (wall clock) over parts placed.",
                      lineChartSvg({"Cumulative planning time", "parts placed", "s"}, cumulative)});

@@ -54,7 +54,7 @@ std::string header(const ChartFrame& f) {
 /// their own).
 std::string axesSvg(const ChartFrame& f, const Axes& a, bool x_ticks) {
   std::string s = "<g class=\"axes\" fill=\"#444\" stroke=\"none\">\n";
-  const double ys = tickStep(a.y1 - a.y0, 5);
+  const double ys = std::max(tickStep(a.y1 - a.y0, 5), f.integer_y ? 1.0 : 0.0);
   for (double y = std::ceil(a.y0 / ys) * ys; y <= a.y1 + 1e-9 * ys; y += ys) {
     s += fmt::format(
         "<line x1=\"{:.1f}\" x2=\"{:.1f}\" y1=\"{:.1f}\" y2=\"{:.1f}\" stroke=\"#e3e0d8\"/>"
@@ -62,7 +62,7 @@ std::string axesSvg(const ChartFrame& f, const Axes& a, bool x_ticks) {
         a.left, a.width - a.right, a.py(y), a.py(y), a.left - 6, a.py(y) + 4, tickLabel(y, ys));
   }
   if (x_ticks) {
-    const double xs = tickStep(a.x1 - a.x0, 8);
+    const double xs = std::max(tickStep(a.x1 - a.x0, 8), f.integer_x ? 1.0 : 0.0);
     for (double x = std::ceil(a.x0 / xs) * xs; x <= a.x1 + 1e-9 * xs; x += xs) {
       s += fmt::format(
           "<line x1=\"{0:.1f}\" x2=\"{0:.1f}\" y1=\"{1:.1f}\" y2=\"{2:.1f}\" stroke=\"#888\"/>"

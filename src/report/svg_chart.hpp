@@ -12,8 +12,10 @@ struct ChartFrame {
   std::string title;
   std::string x_label;
   std::string y_label;
-  int width = 820;   ///< px
-  int height = 360;  ///< px
+  int width = 820;         ///< px
+  int height = 360;        ///< px
+  bool integer_x = true;   ///< x counts things (parts, subgoals): ticks at whole numbers only
+  bool integer_y = false;  ///< the same for y
 };
 
 /// One line of a line chart: points (x[i], y[i]) in data units.

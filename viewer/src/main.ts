@@ -129,6 +129,7 @@ function start(data: ReportData): void {
   scene.add(batch);
   const partMatrix = parts.map(() => new THREE.Matrix4());
   const partBox = partGeometry.map((g) => (g.computeBoundingBox(), g.boundingBox!.clone()));
+  const one = new THREE.Vector3(1, 1, 1);
   // Outlines: each part's feature edges in its frame, transformed on the CPU every frame.
   const localEdges = partGeometry.map((g) => new THREE.EdgesGeometry(g, 20).getAttribute("position").array as Float32Array);
   const edgeStart: number[] = [];
@@ -145,6 +146,24 @@ function start(data: ReportData): void {
   outlines.raycast = () => {}; // picking hits the parts, not their outlines
   scene.add(outlines);
 
+  // Ghost of the finished building: every part's outline at its target, faint, so the
+  // structure can be seen growing into it.
+  const ghostPositions = new Float32Array(edgeFloats);
+  parts.forEach((p, k) => {
+    const T = p.target;
+    const M = new THREE.Matrix4().compose(new THREE.Vector3(T[0], T[1], T[2]), new THREE.Quaternion(T[4], T[5], T[6], T[3]), one);
+    const src = localEdges[k], o = edgeStart[k], w = new THREE.Vector3();
+    for (let i = 0; i < src.length; i += 3) {
+      w.set(src[i], src[i + 1], src[i + 2]).applyMatrix4(M);
+      ghostPositions.set([w.x, w.y, w.z], o + i);
+    }
+  });
+  const ghostGeometry = new THREE.BufferGeometry();
+  ghostGeometry.setAttribute("position", new THREE.BufferAttribute(ghostPositions, 3));
+  const ghost = new THREE.LineSegments(ghostGeometry, new THREE.LineBasicMaterial({ color: 0x8a8478, transparent: true, opacity: 0.25 }));
+  ghost.raycast = () => {};
+  scene.add(ghost);
+
   const meshes: (THREE.Mesh | null)[] = data.shapes.map((s, i) => {
     if (partOfShape.has(i)) return null;
     const owner = s.owner as keyof typeof robotMaterial;
@@ -158,7 +177,6 @@ function start(data: ReportData): void {
   const pose = new Float64Array(7);
   const q = new THREE.Quaternion();
   const v = new THREE.Vector3();
-  const one = new THREE.Vector3(1, 1, 1);
   function applyTime(t: number): void {
     for (let s = 0; s < data.shapes.length; ++s) {
       const k = partOfShape.get(s);

@@ -13,6 +13,7 @@
 #include "design/error.hpp"
 #include "design/io.hpp"
 #include "komo/solve_parts.hpp"
+#include "motion/solve_parts.hpp"
 #include "robot/urdf.hpp"
 
 namespace baustelle::cli {
@@ -60,13 +61,17 @@ void addSolveCommand(CLI::App& app, int* exit_code) {
     uint64_t seed = 1;
     bool json = false;
     komo::SolvePartsOptions options;
+    motion::RrtOptions rrt;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("--design", a->design, "design file")->required();
   cmd->add_option("--part", a->parts, "parts to place, comma-separated ids, in this order")
       ->required();
   cmd->add_option("--placed", a->placed, "parts already built, comma-separated ids");
-  cmd->add_option("--bound", a->bound, "pose | seq | full")->capture_default_str();
+  cmd->add_option("--bound", a->bound,
+                  "pose | seq | full | rrt (P_seq, then RRT-Connect per phase and a P_full "
+                  "smoothing)")
+      ->capture_default_str();
   cmd->add_option("--seed", a->seed, "seed of the stochastic restarts")->capture_default_str();
   cmd->add_option("--out", a->out,
                   "write the report and solution (JSON, baustelle-solve version 1)");
@@ -81,20 +86,46 @@ void addSolveCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--t-max-full", a->options.bound.t_max_full, "s: budget of P_full")
       ->capture_default_str();
   cmd->add_flag("!--no-restarts", a->options.bound.restarts, "disable stochastic restarts");
+  cmd->add_option("--rrt-resolution", a->rrt.resolution,
+                  "m: rrt: tool and held-part travel between checked states")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--rrt-iterations", a->rrt.max_iterations,
+                  "rrt: RRT-Connect iterations per phase (the reproducible budget)")
+      ->capture_default_str()
+      ->check(CLI::PositiveNumber);
+  cmd->add_option("--t-max-rrt", a->rrt.t_max, "s: rrt: time limit per phase (safety net)")
+      ->capture_default_str();
+  cmd->add_flag("!--no-smooth", a->rrt.smooth,
+                "rrt: return the shortcut path, no P_full smoothing");
   cmd->add_option("--crane-urdf", a->crane_urdf, "crane model")->capture_default_str();
   cmd->add_option("--mobile-urdf", a->mobile_urdf, "mobile manipulator model")
       ->capture_default_str();
   cmd->add_flag("--json", a->json, "print the report as JSON");
   cmd->callback([=] {
     *exit_code = runGuarded([&] {
-      const komo::BoundKind bound = komo::parseBoundKind(a->bound);
+      const bool rrt = a->bound == "rrt";
+      const komo::BoundKind bound = rrt ? komo::BoundKind::kFull : komo::parseBoundKind(a->bound);
       const Design design = loadDesign(a->design);
       const RobotModel crane = loadUrdf(a->crane_urdf);
       const RobotModel mobile = loadUrdf(a->mobile_urdf);
-      const komo::SolveReport report =
-          komo::solveParts(design, crane, mobile, splitIds(a->parts), splitIds(a->placed), bound,
-                           a->options, a->seed);
+      komo::SolveReport report;
+      nlohmann::json rrt_stats;
+      if (rrt) {
+        const motion::RrtSolveReport r =
+            motion::solvePartsRrt(design, crane, mobile, splitIds(a->parts), splitIds(a->placed),
+                                  a->options, a->rrt, a->seed);
+        report = r.report;
+        rrt_stats = motion::toJson(r.stats);
+      } else {
+        report = komo::solveParts(design, crane, mobile, splitIds(a->parts), splitIds(a->placed),
+                                  bound, a->options, a->seed);
+      }
       nlohmann::json doc = komo::toJson(report);
+      if (rrt) {
+        doc["bound"] = "rrt";
+        doc["rrt"] = rrt_stats;
+      }
       doc["format"] = "baustelle-solve";
       doc["version"] = 1;
       doc["design"] = {{"name", design.name}, {"source", design.source}};
@@ -109,6 +140,14 @@ void addSolveCommand(CLI::App& app, int* exit_code) {
                     a->bound.c_str(), report.feasible ? "feasible" : "INFEASIBLE", report.seconds,
                     report.restarts, report.solves, report.cost, report.violation);
         std::printf("skeleton: %s\n", report.skeleton.c_str());
+        if (rrt && rrt_stats["used"].get<bool>())
+          std::printf("rrt: %d phases in %.3f s, trees %s, tool travel %.2f m -> %.2f m, %s\n",
+                      rrt_stats["phases"].get<int>(), rrt_stats["rrt_seconds"].get<double>(),
+                      rrt_stats["tree_sizes"].dump().c_str(),
+                      rrt_stats["path_length_before"].get<double>(),
+                      rrt_stats["path_length_after"].get<double>(),
+                      rrt_stats["smoothed"].get<bool>() ? "smoothed by P_full"
+                                                        : "shortcut path (not smoothed)");
         if (!report.feasible) std::printf("reason: %s\n", report.reason.c_str());
       }
       return report.feasible ? kOk : kNo;

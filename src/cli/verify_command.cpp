@@ -43,8 +43,8 @@ void addVerify(CLI::App& app, int* exit_code) {
                   "design.origin); its hash must match the plan's");
   cmd->add_option("--json", a->json, "write the report as JSON (baustelle-verify) to this file");
   cmd->add_flag("--partial", a->partial,
-                "accept a plan that does not place every part when the rest are listed in "
-                "\"unplaced\" (a plan being written, or a run that gave up)");
+                "accept a plan that does not place every part: parts never picked are not a "
+                "violation (a plan being written, or a run that left parts unplaced)");
   cmd->add_flag("--require-stable", a->options.require_stable,
                 "a placement after which the structure would not stand is a violation");
   cmd->add_flag("--no-stability", a->no_stability, "skip the equilibrium report");

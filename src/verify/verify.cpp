@@ -257,7 +257,9 @@ class Verifier {
             fmt::format("placed {} times (at t={} s and t={} s{})", pl.size(),
                         c_.placements[pl[0]].t, c_.placements[pl[1]].t,
                         pl.size() > 2 ? ", ..." : ""));
-      if (pl.empty() && !(o_.allow_incomplete && unplaced[p]))
+      if (pl.empty() && !grasps[p].empty())
+        add(c_.grasps[grasps[p].back()].t_end, "placement", id(p), "picked but never placed");
+      else if (pl.empty() && !o_.allow_incomplete)
         add(c_.t.back(), "placement", id(p),
             unplaced[p] ? "never placed (listed as unplaced)" : "never placed");
       if (!pl.empty() && unplaced[p])
@@ -574,9 +576,11 @@ class Verifier {
     std::vector<Moving> moving;
     std::vector<int> stack;
     struct Pair {
-      int a = -1;  // moving index
-      int b = -1;  // moving index, or -1
-      int s = -1;  // static index, or -1 (both -1: the ground)
+      int a = -1;       // moving index
+      int b = -1;       // moving index, or -1
+      int s = -1;       // static index, or -1 (both -1: the ground)
+      double step = 0;  // bound on how much their distance can shrink from one state to the next
+      int next = 0;     // the next state at which it can be closer than the tolerance
     };
     std::vector<Pair> pairs;
     std::vector<char> involved;
@@ -589,7 +593,7 @@ class Verifier {
     std::array<RobotData, kNumRobots> ds = {RobotData(c_.robots[0].model),
                                             RobotData(c_.robots[1].model)};
     report_.min_distance = kInf;
-    long long state_index = 0;
+    long long state_base = 0;
 
     for (int i = 0; i + 1 < ns; ++i) {
       for (const int p : picks[i]) erase(p);
@@ -674,7 +678,14 @@ class Verifier {
       }
       const int steps = std::max({1, static_cast<int>(std::ceil(disp / o_.max_step)),
                                   static_cast<int>(std::ceil(angle / o_.max_angle_step))});
-      for (int s = 0; s <= steps; ++s) {
+      for (Pair& pr : pairs) {
+        const double d_b = pr.b >= 0 ? moving[pr.b].disp : 0.0;
+        pr.step = (moving[pr.a].disp + d_b) / steps;
+        pr.next = 0;
+      }
+      // The states s = 0..steps; a pair whose distance at state s is d cannot come closer than
+      // -tolerance before state s + (d + tolerance) / step, so it is skipped until then.
+      for (int s = 0; s <= steps;) {
         const double f = static_cast<double>(s) / steps;
         const double t = c_.t[i] + f * (c_.t[i + 1] - c_.t[i]);
         for (int r = 0; r < kNumRobots; ++r) {
@@ -696,34 +707,54 @@ class Verifier {
                               : ds[mv.robot].X_WS[mv.body];
         }
         ++report_.states_checked;
-        ++state_index;
-        for (const Pair& pr : pairs) {
+        int next = steps + 1;
+        for (Pair& pr : pairs) {
+          if (pr.next > s) {
+            next = std::min(next, pr.next);
+            continue;
+          }
           const Moving& a = moving[pr.a];
           double d;
-          std::string other;
-          std::uint64_t other_code;
           if (pr.b >= 0) {
             d = signedDistance(*a.shape, a.X, *moving[pr.b].shape, moving[pr.b].X).distance;
-            other = movingName(moving[pr.b]);
-            other_code = moving[pr.b].code;
           } else if (pr.s >= 0) {
             d = signedDistance(*a.shape, a.X, *statics[pr.s].shape, statics[pr.s].X).distance;
-            other = staticName(statics[pr.s]);
-            other_code = statics[pr.s].code;
           } else {
             d = lowestPoint(*a.shape, a.X);
-            other = "ground";
-            other_code = kGroundCode;
           }
           ++report_.distance_queries;
           report_.min_distance = std::min(report_.min_distance, d);
-          if (d < -o_.penetration_tolerance) {
+          const double room = d + o_.penetration_tolerance;
+          if (room < 0) {
+            std::string other;
+            std::uint64_t other_code;
+            if (pr.b >= 0) {
+              other = movingName(moving[pr.b]);
+              other_code = moving[pr.b].code;
+            } else if (pr.s >= 0) {
+              other = staticName(statics[pr.s]);
+              other_code = statics[pr.s].code;
+            } else {
+              other = "ground";
+              other_code = kGroundCode;
+            }
             const std::string names = movingName(a) + ", " + other;
-            episodes_.hit(pairKey(a.code, other_code), state_index, t, -d, "collision", names,
+            episodes_.hit(pairKey(a.code, other_code), state_base + s, t, -d, "collision", names,
                           names + " overlap", "mm", 1e3);
+            pr.next = s + 1;
+          } else if (!o_.distance_skipping) {
+            pr.next = s + 1;
+          } else if (pr.step > 0) {
+            pr.next = s + static_cast<int>(std::max(1.0, std::min(std::floor(room / pr.step),
+                                                                  static_cast<double>(steps) + 1)));
+          } else {
+            pr.next = steps + 1;  // neither moves
           }
+          next = std::min(next, pr.next);
         }
+        s = next;
       }
+      state_base += steps + 1;
       std::swap(da, db);
     }
   }

@@ -7,7 +7,8 @@
 //                 each other and cover the trajectory
 //   [joint_limit] every sample within the plan's limits (which must lie inside the URDF's)
 //   [velocity]    |dq| / dt within the URDF velocity limits between consecutive samples
-//   [placement]   every part placed exactly once (or listed as unplaced with allow_incomplete)
+//   [placement]   every part placed exactly once (with allow_incomplete: at most once, and
+//                 every part that is picked is placed)
 //   [grasp]       grasp records at sample times, chained per part without gaps, a robot holds
 //                 one part at a time, the holder's tool touches the part at each grasp's ends
 //   [pick]        at its first grasp the part is at its stock pose
@@ -16,7 +17,8 @@
 //   [collision]   no penetration deeper than penetration_tolerance anywhere along the linearly
 //                 interpolated trajectories, at a resolution where no point of a moving body or
 //                 held part moves more than max_step and no joint turns more than max_angle_step
-//                 between checked states
+//                 between checked states (a pair's distance bounds how many of those states
+//                 it can be skipped: it cannot shrink faster than the two objects move)
 //   [support]     every placed part is a ground part or has a neighbour placed before it
 //   [unstable]    only with require_stable: a placement after which the structure does not stand
 //                 (rigid-block equilibrium LP); otherwise reported as information
@@ -39,10 +41,15 @@ struct VerifyOptions {
   double max_step = 0.01;                  ///< m: displacement of any point between checks
   double max_angle_step = 0.5 * kDegree;   ///< rad: joint rotation between checks
   double penetration_tolerance = 1e-3;     ///< m: deeper overlaps are collisions
-  double limit_tolerance = 1e-6;           ///< rad or m beyond a joint limit
-  double velocity_tolerance = 0.01;        ///< fraction above a URDF velocity limit
-  bool allow_incomplete = false;           ///< parts listed in "unplaced" are not a violation
-  bool stability = true;                   ///< run the equilibrium LP after every placement
+  /// Skip a pair for the states in which it provably cannot collide (false: every candidate
+  /// pair at every state; the same result, slower, for cross-checks).
+  bool distance_skipping = true;
+  double limit_tolerance = 1e-6;     ///< rad or m beyond a joint limit
+  double velocity_tolerance = 0.01;  ///< fraction above a URDF velocity limit
+  /// Parts never picked nor placed are not a violation (a plan being written, or a run that
+  /// left parts unplaced).
+  bool allow_incomplete = false;
+  bool stability = true;        ///< run the equilibrium LP after every placement
   bool require_stable = false;  ///< a placement after which the structure falls is a violation
   double mu = 0.5;              ///< friction coefficient of the LP
   double bolt_tension = 0;      ///< N per part-part interface

@@ -137,6 +137,40 @@ TEST(VerifyPlan, CollisionBetweenSamplesIsFoundByInterpolation) {
     }
 }
 
+TEST(VerifyPlan, SkippingByDistanceFindsWhatCheckingEveryStateFinds) {
+  // A base driven through the placed part and back, and the arm swung: collisions of several
+  // bodies over many states. Checking every pair at every state is the reference.
+  nlohmann::json plan = pavilionPlan();
+  const PlanContext c0 = context(plan);
+  const int j = idleSample(plan);
+  const Vec3 target = c0.design.parts[c0.design.indexOf("P364")].X_WP.translation();
+  for (const int k : {0, 1, 2}) {
+    const double dx = k == 1 ? 4.0 : -4.0;
+    const Eigen::Vector2d xy = mobileBaseAt(c0, Vec3(target.x() + dx, target.y() + 0.3 * k, 0));
+    plan["trajectory"]["mobile"][j + k][0] = xy.x();
+    plan["trajectory"]["mobile"][j + k][1] = xy.y();
+  }
+  const PlanContext c = context(plan);
+  VerifyOptions coarse = partialOptions();  // 5 cm, 2.5 degree: fewer states for the reference
+  coarse.max_step = 0.05;
+  coarse.max_angle_step = 2.5 * kDegree;
+  VerifyOptions every = coarse;
+  every.distance_skipping = false;
+  const VerifyReport fast = verifyPlan(c, coarse);
+  const VerifyReport slow = verifyPlan(c, every);
+  const auto a = ofKind(fast, "collision"), b = ofKind(slow, "collision");
+  ASSERT_EQ(a.size(), b.size()) << toText(fast) << toText(slow);
+  ASSERT_GE(a.size(), 2u) << toText(fast);
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    EXPECT_EQ(a[k].parts, b[k].parts);
+    EXPECT_EQ(a[k].message, b[k].message);
+    EXPECT_EQ(a[k].t, b[k].t);
+  }
+  EXPECT_EQ(fast.states_checked <= slow.states_checked, true);
+  EXPECT_LT(fast.distance_queries, slow.distance_queries);
+  EXPECT_DOUBLE_EQ(fast.min_distance, slow.min_distance);
+}
+
 TEST(VerifyPlan, JointLimitAndTimeViolations) {
   const nlohmann::json good = pavilionPlan();
   const int j = idleSample(good);

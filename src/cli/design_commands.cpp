@@ -3,10 +3,13 @@
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
+#include <fstream>
 #include "cli/command.hpp"
 #include "design/error.hpp"
+
 #include "design/generate.hpp"
 #include "design/io.hpp"
 #include "design/statistics.hpp"
@@ -38,6 +41,32 @@ GeneratorParams parseParams(const std::string& generator, const std::vector<std:
 }
 
 namespace {
+
+/// Per part: placement step / (placed - 1) from a plan file's "placements"; 1 for the rest.
+std::vector<double> placementOrderValues(const Design& design, const std::string& plan_path) {
+  std::ifstream in(plan_path);
+  if (!in) throw InputError(plan_path, "", "cannot open the file");
+  nlohmann::json plan;
+  try {
+    plan = nlohmann::json::parse(in);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(plan_path, fmt::format("byte {}", e.byte), "not valid JSON");
+  }
+  if (!plan.is_object() || !plan.contains("placements") || !plan["placements"].is_array())
+    throw InputError(plan_path, "placements", "missing: not a baustelle plan file");
+  const nlohmann::json& placements = plan["placements"];
+  std::vector<double> values(design.parts.size(), 1.0);
+  const double last = std::max<double>(1.0, static_cast<double>(placements.size()) - 1.0);
+  for (std::size_t k = 0; k < placements.size(); ++k) {
+    const std::string id = placements[k].value("part", "");
+    const int i = design.indexOf(id);
+    if (i < 0)
+      throw InputError(plan_path, fmt::format("placements[{}]", k),
+                       fmt::format("part '{}' is not in the design", id));
+    values[i] = static_cast<double>(k) / last;
+  }
+  return values;
+}
 
 nlohmann::json statisticsJson(const Design& design, const DesignStatistics& s) {
   nlohmann::json histogram = nlohmann::json::object();
@@ -141,9 +170,16 @@ void addDesignCommands(CLI::App& app, int* exit_code) {
     auto out = std::make_shared<std::string>();
     cmd->add_option("file", *file, "design file")->required();
     cmd->add_option("--out", *out, "SVG file to write")->required();
+    auto plan = std::make_shared<std::string>();
+    cmd->add_option("--plan", *plan,
+                    "colour the parts by their placement order in this plan file (dark = first, "
+                    "light = last; parts it does not place are drawn lightest)");
     cmd->callback([=] {
       *exit_code = runGuarded([&] {
-        writeDesignSvg(loadDesign(*file), *out, DesignPictureOptions{});
+        const Design design = loadDesign(*file);
+        DesignPictureOptions options;
+        if (!plan->empty()) options.part_values = placementOrderValues(design, *plan);
+        writeDesignSvg(design, *out, options);
         spdlog::info("wrote {}", *out);
         return kOk;
       });

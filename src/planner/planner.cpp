@@ -92,6 +92,7 @@ struct Candidate {
   double psi = 0;
   int order = 0;  ///< breadth-first position
   bool known_failing = false;
+  bool in_prefix = false;  ///< in B' (the epsilon rule's set)
 };
 
 /// The outcome of one subgoal attempt at one horizon.
@@ -339,18 +340,21 @@ class Planner {
     std::vector<Candidate> all = candidates(n_h, a);
     const std::size_t prefix = epsilonPrefix(all);
     // Rank B' by psi (then breadth-first order); at n_h = 1 the rest follows so that every
-    // supported part is tried before the run gives up. Parts that failed before go last.
+    // supported part is tried before the run gives up. Candidates with a part whose bounds
+    // failed before go after all others (they are retried only when nothing else works).
     auto better = [](const Candidate& x, const Candidate& y) {
-      if (x.known_failing != y.known_failing) return !x.known_failing;
       if (x.psi != y.psi) return x.psi < y.psi;
       return x.order < y.order;
     };
-    std::stable_sort(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(prefix), better);
-    if (n_h == 1) {
-      std::stable_sort(all.begin() + static_cast<std::ptrdiff_t>(prefix), all.end(), better);
-    } else {
-      all.resize(std::min(prefix, static_cast<std::size_t>(options_.max_candidates)));
-    }
+    for (std::size_t i = 0; i < all.size(); ++i) all[i].in_prefix = i < prefix;
+    if (n_h > 1) all.resize(prefix);
+    std::stable_sort(all.begin(), all.end(), [&](const Candidate& x, const Candidate& y) {
+      if (x.known_failing != y.known_failing) return !x.known_failing;
+      if (x.in_prefix != y.in_prefix) return x.in_prefix;
+      return better(x, y);
+    });
+    if (n_h > 1 && all.size() > static_cast<std::size_t>(options_.max_candidates))
+      all.resize(static_cast<std::size_t>(options_.max_candidates));
     counts.logic_stab += since(t_logic);
 
     const std::vector<int> placed = placedList();

@@ -91,8 +91,9 @@ class PhaseContext {
     // slew moves the hook tens of metres per radian).
     for (Dim& d : dims_)
       if (d.continuous) {
-        const double weight =
-            o.weigh_angles ? std::max(0.1, validity_.trackedRadius(d.robot, d.qi)) : 1.0;
+        const double weight = o.weigh_angles && !o.ompl_defaults
+                                  ? std::max(0.1, validity_.trackedRadius(d.robot, d.qi))
+                                  : 1.0;
         space->addSubspace(std::make_shared<ob::SO2StateSpace>(), weight);
         d.sub = sub++;
       }
@@ -336,7 +337,7 @@ PhasePlan planPhase(PhaseContext& ctx, const RrtOptions& o, std::mt19937_64& rng
   auto pdef = std::make_shared<ob::ProblemDefinition>(si);
   pdef->setStartAndGoalStates(s_from, s_to);
   auto planner = std::make_shared<og::RRTConnect>(si);
-  if (o.range > 0) planner->setRange(o.range);
+  if (o.range > 0 && !o.ompl_defaults) planner->setRange(o.range);
   planner->setProblemDefinition(pdef);
   // (setNearestNeighbors sets the planner up; otherwise solve() does.)
   if (!o.ompl_defaults) planner->setNearestNeighbors<ompl::NearestNeighborsLinear>();

@@ -51,7 +51,8 @@ struct RrtOptions {
   int smoothing_substeps = 5;
   /// For comparisons only (bench): OMPL's RRT-Connect with its own defaults (its discrete motion
   /// validator at 1% of the space's extent, its sampler and RNG, GNAT nearest neighbours, time
-  /// budget t_max only). Not reproducible and not resolution-checked.
+  /// budget t_max only, its range, unweighted angles). Not reproducible and not
+  /// resolution-checked.
   bool ompl_defaults = false;
   double tolerance = 1e-3;  ///< m of penetration allowed per pair (the re-check's default)
 };

@@ -181,7 +181,7 @@ class Verifier {
         for (int j = 0; j < m.nq; ++j) {
           const double over = std::max(robot.lower[j] - q[j], q[j] - robot.upper[j]);
           if (over > o_.limit_tolerance)
-            episodes_.hit(pairKey(1 + r, 100 + j), i, t[i], over, "joint_limit",
+            episodes_.hit(pairKey(3000000 + r, 100 + j), i, t[i], over, "joint_limit",
                           fmt::format("{}/{}", robotName(r), m.qName(j)),
                           fmt::format("{} = {:.6g} outside [{:.6g}, {:.6g}]", m.qName(j), q[j],
                                       robot.lower[j], robot.upper[j]),
@@ -194,7 +194,7 @@ class Verifier {
           const double v = std::abs(q[j] - c_.q[r][i - 1][j]) / dt;
           const double limit = m.velocity_limit[j];
           if (v > limit * (1 + o_.velocity_tolerance) + 1e-9)
-            episodes_.hit(pairKey(3 + r, 100 + j), i, t[i - 1], v / limit, "velocity",
+            episodes_.hit(pairKey(3000010 + r, 100 + j), i, t[i - 1], v / limit, "velocity",
                           fmt::format("{}/{}", robotName(r), m.qName(j)),
                           fmt::format("{} moves faster than its limit {:.4g}", m.qName(j), limit),
                           "x the limit", 1);

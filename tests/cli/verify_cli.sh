@@ -15,7 +15,10 @@ BAUSTELLE_VERIFY_WRITE_PLAN="$TMP/plan.json" "$TESTBIN" --gtest_filter='Fixture.
 P=$TMP/plan.json
 
 expect_exit 0 "plan verifies: 2 of 376 parts placed" -- "$BIN" verify "$P" --partial
-expect_exit 0 "stability: " -- "$BIN" verify "$P" --partial
+# The fixture's first part, a leaning shell cassette on its own, does not stand: information,
+# unless required.
+expect_exit 0 "stability: [0-9]+ placement step\(s\) would not stand" -- "$BIN" verify "$P" --partial
+expect_exit 1 "unstable +P364" -- "$BIN" verify "$P" --partial --require-stable
 # Without --partial the parts left are violations.
 expect_exit 1 "P000: never placed" -- "$BIN" verify "$P" --no-stability
 "$BIN" verify "$P" --partial --json "$TMP/report.json" -q >/dev/null || fail "verify --json"
@@ -66,6 +69,8 @@ expect_exit 2 "stride" -- "$BIN" export "$P" --frames "$TMP/x.json" --stride 0
 "$BIN" plan --design "$TMP/wall.json" --out "$TMP/wall.plan.json" --no-progress >"$TMP/plan.log" 2>&1 ||
   fail "baustelle plan of the two-brick wall: $(tail -3 "$TMP/plan.log")"
 expect_exit 0 "plan verifies: 2 of 2 parts placed \(complete\)" -- "$BIN" verify "$TMP/wall.plan.json"
+# Two bricks side by side on the ground stand at every step, also when stability is required.
+expect_exit 0 "every placement step stands" -- "$BIN" verify "$TMP/wall.plan.json" --require-stable
 mv "$TMP/wall.json" "$TMP/wall.moved.json"
 expect_exit 0 "plan verifies" -- "$BIN" verify "$TMP/wall.plan.json" --design "$TMP/wall.moved.json"
 expect_exit 0 "plan verifies" -- "$BIN" verify "$TMP/wall.plan.json"  # file gone: origin

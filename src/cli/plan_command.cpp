@@ -150,6 +150,12 @@ void addPlanCommand(CLI::App& app, int* exit_code) {
                   "candidates tried per subgoal at n_h > 1")
       ->capture_default_str();
   cmd->add_flag("--no-rrt", a->no_rrt, "never fall back to P_RRT when P_full fails");
+  cmd->add_option("--rrt-iterations", a->options.rrt.max_iterations,
+                  "RRT-Connect iterations per phase (P_RRT's budget)")
+      ->capture_default_str();
+  cmd->add_option("--rrt-resolution", a->options.rrt.resolution,
+                  "m of tool travel between checked states in P_RRT")
+      ->capture_default_str();
   cmd->add_option("--part-scale", a->options.part_scale, "scale of the parts about their centroid")
       ->capture_default_str();
   cmd->add_option("--n-t", a->options.bound.komo.slices_per_phase, "P_full slices per phase")

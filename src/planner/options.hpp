@@ -13,6 +13,7 @@
 #include <nlohmann/json.hpp>
 
 #include "komo/bounds.hpp"
+#include "motion/rrt.hpp"
 #include "stability/bound.hpp"
 
 namespace baustelle::planner {
@@ -41,6 +42,8 @@ struct PlannerOptions {
 
   // Geometric bounds.
   bool use_rrt = true;  ///< P_RRT when P_full fails (--no-rrt disables)
+  /// P_RRT's options; max_iterations per phase is --rrt-iterations (the deterministic budget).
+  motion::RrtOptions rrt;
   /// The bounds' options; the planner's defaults differ from komo's in the budgets: restarts are
   /// counted (max_restarts) and t_max is a safety net.
   komo::BoundOptions bound = defaultBoundOptions();
@@ -52,7 +55,7 @@ struct PlannerOptions {
 
 /// Options as JSON, keys named after the CLI flags ("psi", "n_max", "expansions",
 /// "min_candidates", "epsilon", "max_candidates", "rrt", "part_scale", "n_t", "phase_duration",
-/// "max_restarts", "t_max_pose", "t_max_seq", "t_max_full").
+/// "max_restarts", "t_max_pose", "t_max_seq", "t_max_full", "rrt_iterations", "rrt_resolution").
 nlohmann::json toJson(const PlannerOptions& options);
 
 /// The inverse of toJson; missing keys keep their defaults. Throws InputError(file, "options.KEY",

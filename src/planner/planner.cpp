@@ -19,6 +19,7 @@
 #include "logic/construction.hpp"
 #include "logic/grounding.hpp"
 #include "logic/search.hpp"
+#include "motion/rrt.hpp"
 #include "site/layout.hpp"
 #include "stability/bound.hpp"
 #include "stability/model.hpp"
@@ -398,6 +399,21 @@ class Planner {
         return a;
       }
       spdlog::info("{}: P_full failed: {}", label, full.reason);
+      if (options_.use_rrt) {
+        motion::RrtBoundResult rrt =
+            motion::solveRrt(scene, cand.skeleton, start, options_.bound, options_.rrt, rng, seq);
+        counts.rrt.add(rrt.bound);
+        if (rrt.bound.feasible) {
+          a.success = true;
+          a.chosen = cand;
+          a.result = std::move(rrt.bound);
+          a.bound_used = "rrt";
+          return a;
+        }
+        spdlog::info("{}: P_RRT failed: {}", label, rrt.bound.reason);
+        fail(cand, "P_full: " + full.reason + "; P_RRT: " + rrt.bound.reason);
+        continue;
+      }
       fail(cand, "P_full: " + full.reason);
     }
     return a;

@@ -40,8 +40,8 @@ expect_exit 0 "complete" -- "$BIN" plan --resume "$TMP/c.json"
 cmp -s <(strip "$TMP/a.json") <(strip "$TMP/c.json") ||
   fail "resumed after $killed_at subgoals, the plan differs from the uninterrupted run"
 
-# A tower taller than the robots reach: the top blocks cannot be placed.
-expect_exit 1 "could not be placed" -- "$BIN" plan --generate tower --param levels=9 \
+# A 14 m tower, taller than the robots reach (about 9 m): the top blocks cannot be placed.
+expect_exit 1 "could not be placed" -- "$BIN" plan --generate tower --param levels=14 \
   --param blocks_per_level=1 --param block_height=1.0 --out "$TMP/tower.json"
 jq -e '(.complete | not) and (.unplaced | length) > 0 and (.placements | length) > 0 and
        (.unplaced[0].reason | test("P_pose|P_seq|P_full|reach"))' "$TMP/tower.json" >/dev/null ||

@@ -145,7 +145,12 @@ Design loadPlanDesign(const Reader& r, const nlohmann::json& plan,
 }
 
 // Sample index of time t on the grid (exact match within 1e-9 s), or -1.
-int sampleAt(const std::vector<double>& t, double time) {
+int sampleAt(const std::vector<double>& t, double time, bool sorted) {
+  if (!sorted) {  // reported by the verifier; a linear search here
+    for (std::size_t i = 0; i < t.size(); ++i)
+      if (std::abs(t[i] - time) <= 1e-9) return static_cast<int>(i);
+    return -1;
+  }
   const auto it = std::lower_bound(t.begin(), t.end(), time - 1e-9);
   if (it == t.end() || std::abs(*it - time) > 1e-9) return -1;
   return static_cast<int>(it - t.begin());
@@ -272,17 +277,18 @@ PlanContext planFromJson(nlohmann::json plan, const std::string& file,
     for (std::size_t i = 0; i < qs.size(); ++i)
       c.q[k][i] = r.vector(qs[i], fmt::format("{}/{}", where, i), nq);
   }
-  // Times are checked for order by the verifier (a violation, not bad input), so sampleAt
-  // only finds exact matches; a non-monotone grid makes it miss, which the checks report.
+  // Times are checked for order by the verifier (a violation, not bad input); sample times of
+  // the records are found by exact match (1e-9 s).
 
+  const bool sorted = std::is_sorted(c.t.begin(), c.t.end());
   const nlohmann::json& subgoals = r.array(r.at(plan, "subgoals", ""), "/subgoals");
   for (std::size_t k = 0; k < subgoals.size(); ++k) {
     const std::string where = fmt::format("/subgoals/{}", k);
     PlanSubgoal s;
     s.t_begin = r.number(r.at(subgoals[k], "t_begin", where), where + "/t_begin");
     s.t_end = r.number(r.at(subgoals[k], "t_end", where), where + "/t_end");
-    s.begin = sampleAt(c.t, s.t_begin);
-    s.end = sampleAt(c.t, s.t_end);
+    s.begin = sampleAt(c.t, s.t_begin, sorted);
+    s.end = sampleAt(c.t, s.t_end, sorted);
     if (subgoals[k].contains("parts")) {
       const nlohmann::json& ps = r.array(subgoals[k]["parts"], where + "/parts");
       for (std::size_t m = 0; m < ps.size(); ++m)
@@ -308,8 +314,8 @@ PlanContext planFromJson(nlohmann::json plan, const std::string& file,
     out.t_begin = r.number(r.at(g, "t_begin", where), where + "/t_begin");
     out.t_end = r.number(r.at(g, "t_end", where), where + "/t_end");
     if (out.t_end < out.t_begin) r.fail(where + "/t_end", "before t_begin");
-    out.begin = sampleAt(c.t, out.t_begin);
-    out.end = sampleAt(c.t, out.t_end);
+    out.begin = sampleAt(c.t, out.t_begin, sorted);
+    out.end = sampleAt(c.t, out.t_end, sorted);
     const Eigen::VectorXd p = r.vector(r.at(g, "p_HP", where), where + "/p_HP", 3);
     const Eigen::VectorXd q = r.vector(r.at(g, "q_HP", where), where + "/q_HP", 4);
     const Quat quat(q[0], q[1], q[2], q[3]);
@@ -325,7 +331,7 @@ PlanContext planFromJson(nlohmann::json plan, const std::string& file,
     PlanPlacement p;
     p.part = r.part(design, r.at(placements[k], "part", where), where + "/part");
     p.t = r.number(r.at(placements[k], "t", where), where + "/t");
-    p.sample = sampleAt(c.t, p.t);
+    p.sample = sampleAt(c.t, p.t, sorted);
     if (placements[k].contains("subgoal") && placements[k]["subgoal"].is_number_integer())
       p.subgoal = placements[k]["subgoal"].get<int>();
     c.placements.push_back(p);

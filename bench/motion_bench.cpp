@@ -115,7 +115,6 @@ void BM_RrtPavilionSurvey(benchmark::State& state) {
     int placements = 0, full_failed = 0, rescued = 0, rrt_ok = 0, ompl_ok = 0, ompl_recheck = 0,
         smoothed = 0;
     long checks = 0;
-    double rrt_time = 0;
     std::printf("%-10s | %-6s | %-28s | %-30s | %s\n", "part", "P_full", "P_RRT (ours) s, trees",
                 "phase s (ours)", "phase s (OMPL defaults)");
     for (int c = 0; c <= static_cast<int>(kSpread.size()); ++c) {
@@ -153,7 +152,6 @@ void BM_RrtPavilionSurvey(benchmark::State& state) {
       if (d.stats.failed_phase < 0 && d.stats.used) ++ompl_ok;
       if (d.bound.feasible) ++ompl_recheck;
       checks += r.stats.validity_checks;
-      rrt_time += r.stats.rrt_seconds;
       ours_total.push_back(r.stats.seconds);
       std::string ours_s, ompl_s, trees;
       for (std::size_t k = 0; k < r.stats.phase_seconds.size(); ++k) {
@@ -182,10 +180,7 @@ void BM_RrtPavilionSurvey(benchmark::State& state) {
         "%.4f); median ratio ours/OMPL %.2f; OMPL defaults connected %d, passed the re-check %d\n",
         quantile(ours_phase, 0.5), quantile(ours_phase, 0.9), quantile(ompl_phase, 0.5),
         quantile(ompl_phase, 0.9), quantile(ratio, 0.5), ompl_ok, ompl_recheck);
-    std::printf(
-        "validity checks in ours: %ld, %.1f us per check within RRT-Connect (incl. motion "
-        "bisection)\n",
-        checks, checks ? 1e6 * rrt_time / checks : 0.0);
+    std::printf("validity checks of ours (RRT, shortcuts, re-sampling): %ld\n", checks);
     state.counters["placements"] = placements;
     state.counters["full_failed"] = full_failed;
     state.counters["rescued_share"] = full_failed ? static_cast<double>(rescued) / full_failed : 0;

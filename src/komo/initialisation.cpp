@@ -19,6 +19,9 @@ namespace baustelle::komo {
 namespace {
 
 constexpr double kPi = std::numbers::pi;
+// How far back along its arm the mobile robot starts and ends its in-line approaches in P_full's
+// initialisation (m): about the depth of a shell of placed parts around a target.
+constexpr double kInLineApproach = 1.5;
 
 Mat3 rotZ(double a) { return Eigen::AngleAxisd(a, Vec3::UnitZ()).toRotationMatrix(); }
 Mat3 rotY(double a) { return Eigen::AngleAxisd(a, Vec3::UnitY()).toRotationMatrix(); }
@@ -425,6 +428,29 @@ Eigen::VectorXd toolConfigurationFor(const Scene& scene, int robot, const Pose& 
   return q;
 }
 
+// The mobile robot at q with its tool moved back by up to `distance` along the tool's approach
+// axis (m): for the x-y-yaw-lift-pitch-roll chain with yaw, pitch and roll fixed, moving the base
+// and the lift together along the arm's direction slides every arm point along the arm's own
+// line, so a motion between the two is a straight in-line approach (joint-space linear). The
+// distance shrinks where the lift or the base limits would clamp it.
+Eigen::VectorXd backAlongTool(const Scene& scene, const Eigen::VectorXd& q, double distance) {
+  const RobotModel& m = scene.model(kMobile);
+  const RobotInstance& robot = scene.robots[kMobile];
+  const Vec3 a_B = robot.X_WB.linear().transpose() * toolPose(scene, kMobile, q).linear() *
+                   robot.approach_H;  // towards the part
+  // Joints 0, 1, 3 move the tool along x, y, z of B (mobileChain's kind check).
+  const std::array<int, 3> joint = {0, 1, 3};
+  double d = distance;
+  for (int k = 0; k < 3; ++k) {
+    const double v = -a_B[k];  // joint velocity per metre backwards
+    if (v > 1e-9) d = std::min(d, (m.q_upper[joint[k]] - q[joint[k]]) / v);
+    if (v < -1e-9) d = std::min(d, (m.q_lower[joint[k]] - q[joint[k]]) / v);
+  }
+  Eigen::VectorXd out = q;
+  for (int k = 0; k < 3; ++k) out[joint[k]] -= std::max(d, 0.0) * a_B[k];
+  return out;
+}
+
 }  // namespace
 
 Eigen::VectorXd initialiseFull(KomoProblem& full, const Solution& seq) {
@@ -493,12 +519,24 @@ Eigen::VectorXd initialiseFull(KomoProblem& full, const Solution& seq) {
                         retracted(scene, kMobile, X_mobile, delta).inverse();
       keys[kMobile][e_ho - 2] =
           Keyframe{toolConfigurationFor(scene, kMobile, X_WG, keys[kMobile][e_ho].q), 0};
+      // Halfway there, the same pose further back along the arm: the arm then enters the
+      // structure around the target in line, instead of sweeping across the placed parts.
+      const int s_back = (full.actionSlice(p.handover - 1) + e_ho - 2) / 2;
+      if (s_back > full.actionSlice(p.handover - 1) && !keys[kMobile].count(s_back))
+        keys[kMobile][s_back] =
+            Keyframe{backAlongTool(scene, keys[kMobile][e_ho - 2].q, kInLineApproach), 0};
     }
     if (e_pl + 1 <= S) {
       const Pose X_WG =
           scene.X_WP_target[p.part] * retracted(scene, kMobile, X_mobile, delta).inverse();
       keys[kMobile][e_pl + 1] =
           Keyframe{toolConfigurationFor(scene, kMobile, X_WG, keys[kMobile][e_pl].q), 0};
+      // And it leaves in line, halfway to its next keyframe.
+      const auto next = keys[kMobile].upper_bound(e_pl + 1);
+      const int s_back = next == keys[kMobile].end() ? -1 : (e_pl + 1 + next->first) / 2;
+      if (s_back > e_pl + 1 && s_back < next->first)
+        keys[kMobile][s_back] =
+            Keyframe{backAlongTool(scene, keys[kMobile][e_pl + 1].q, kInLineApproach), 0};
     }
     interpolateKeyframes(full, kMobile, keys[kMobile], S, x);
     if (e_ho + 1 <= S) {

@@ -1,6 +1,7 @@
 #include "komo/recheck.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include <fmt/format.h>
@@ -65,9 +66,10 @@ class Checker {
   RecheckReport run() {
     const int S = sol_.numSlices();
     if (sol_.kind == BoundKind::kFull) {
-      const int sub = std::max(1, o_.substeps);
-      for (int t = 0; t + 1 < S; ++t)
+      for (int t = 0; t + 1 < S; ++t) {
+        const int sub = substepsFor(t);
         for (int j = (t == 0 ? 1 : 0); j < sub; ++j) sample(t, static_cast<double>(j) / sub);
+      }
       sample(S - 1, 0.0);
     } else {
       for (int t = sol_.kind == BoundKind::kPose ? 0 : 1; t < S; ++t) sample(t, 0.0);
@@ -93,6 +95,49 @@ class Checker {
   }
 
   bool present(int r) const { return !sol_.q[r].empty(); }
+
+  // Radius about its frame's origin of a shape (bounds how far its points move when it turns).
+  static double radius(const Shape& shape) {
+    const Aabb box = boundingBox(shape, Pose::Identity());
+    return box.lo.cwiseAbs().cwiseMax(box.hi.cwiseAbs()).norm();
+  }
+
+  // Samples of slice interval t: at least o_.substeps, and enough that no point of a moving body
+  // or held part travels more than max_step between samples (|dp| <= |do| + angle * radius).
+  int substepsFor(int t) {
+    const int base = std::max(1, o_.substeps);
+    if (!(o_.max_step > 0)) return base;
+    double travel = 0;
+    std::array<std::vector<Pose>, kNumRobots> before;
+    std::array<Pose, kNumRobots> tool_before;
+    for (int r = 0; r < kNumRobots; ++r) {
+      if (!present(r)) continue;
+      forward(r, sol_.q[r][t]);
+      before[r] = data_[r].X_WS;
+      tool_before[r] = toolPose(r);
+    }
+    auto moved = [](const Pose& a, const Pose& b, double rad) {
+      return (b.translation() - a.translation()).norm() +
+             rotationAngle(a.linear(), b.linear()) * rad;
+    };
+    for (int r = 0; r < kNumRobots; ++r) {
+      if (!present(r)) continue;
+      forward(r, sol_.q[r][t + 1]);
+      const RobotModel& m = scene_.model(r);
+      for (const int b : scene_.robots[r].moving_bodies)
+        travel = std::max(travel, moved(before[r][b], data_[r].X_WS[b], radius(m.bodies[b].shape)));
+      for (const PartTrack& p : tracks_) {
+        if (t < p.pick || t >= p.place) continue;
+        const int g = t < p.handover ? p.crane : p.mobile;
+        if (sol_.grasps[g].robot != r) continue;
+        const Pose& X_HP = sol_.grasps[g].X_HP;
+        travel = std::max(travel, moved(tool_before[r] * X_HP, toolPose(r) * X_HP,
+                                        radius(scene_.part_shape[p.part])));
+      }
+    }
+    const double need = std::ceil(travel / o_.max_step);
+    return std::clamp(static_cast<int>(std::min(need, 1e6)), base, std::max(base, o_.max_substeps));
+  }
 
   Eigen::VectorXd interpolate(int r, int t, double u) const {
     if (u == 0.0) return sol_.q[r][t];

@@ -20,6 +20,12 @@ jq -e '(.trajectory.t | length) == (.trajectory.crane | length) and
 jq -e '[.trajectory.t as $t | range(1; $t | length) | $t[.] > $t[. - 1]] | all' "$TMP/a.json" \
   >/dev/null || fail "trajectory times not increasing"
 
+expect_exit 0 "plan verifies" -- "$BIN" verify "$TMP/a.json"
+
+# A voussoir arch springing from the ground: plan, verify.
+expect_exit 0 "complete" -- "$BIN" plan --generate arch --param pier_height=0 --out "$TMP/arch.json"
+expect_exit 0 "plan verifies" -- "$BIN" verify "$TMP/arch.json"
+
 # Same seed, same plan.
 "$BIN" -q plan "${wall[@]}" --seed 3 --out "$TMP/b.json" || fail "second run"
 cmp -s <(strip "$TMP/a.json") <(strip "$TMP/b.json") || fail "the same seed gave a different plan"

@@ -55,6 +55,10 @@ void addVerify(CLI::App& app, int* exit_code) {
                   "N: tension capacity of every part-part interface in the equilibrium LP")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--ground-bolt-tension", a->options.ground_bolt_tension,
+                  "N: tension capacity of every ground interface in the equilibrium LP")
+      ->capture_default_str()
+      ->check(CLI::NonNegativeNumber);
   cmd->add_option("--position-tolerance", a->options.position_tolerance,
                   "m: part poses at pick, handover and target")
       ->capture_default_str()

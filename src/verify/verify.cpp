@@ -405,6 +405,7 @@ class Verifier {
     EquilibriumOptions eq;
     eq.mu = o_.mu;
     eq.bolt_tension = o_.bolt_tension;
+    eq.ground_bolt_tension = o_.ground_bolt_tension;
     const std::vector<StateReport> states = reportSequence(model, order, eq);
     for (std::size_t s = 0; s < states.size(); ++s) {
       const EquilibriumResult& e = states[s].equilibrium;

@@ -49,11 +49,12 @@ struct VerifyOptions {
   /// Parts never picked nor placed are not a violation (a plan being written, or a run that
   /// left parts unplaced).
   bool allow_incomplete = false;
-  bool stability = true;        ///< run the equilibrium LP after every placement
-  bool require_stable = false;  ///< a placement after which the structure falls is a violation
-  double mu = 0.5;              ///< friction coefficient of the LP
-  double bolt_tension = 0;      ///< N per part-part interface
-  int max_messages = 50;        ///< violations kept in the report (all are counted)
+  bool stability = true;           ///< run the equilibrium LP after every placement
+  bool require_stable = false;     ///< a placement after which the structure falls is a violation
+  double mu = 0.5;                 ///< friction coefficient of the LP
+  double bolt_tension = 0;         ///< N per part-part interface
+  double ground_bolt_tension = 0;  ///< N per ground interface
+  int max_messages = 50;           ///< violations kept in the report (all are counted)
 };
 
 /// One violation: when (s, plan time; the first of an episode), what, which parts or bodies.

@@ -3,7 +3,7 @@
 file(GLOB bench_sources CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_bench.cpp)
 find_library(BAUSTELLE_CHOLMOD_LIBRARY cholmod)
 set(bench_modules)
-foreach(module geometry design robot site collision stability logic optim komo motion planner plan report)
+foreach(module ${BAUSTELLE_MODULES})
   if(TARGET baustelle_${module})
     list(APPEND bench_modules baustelle::${module})
   endif()

@@ -3,7 +3,7 @@ add_executable(baustelle ${cli_sources})
 target_include_directories(baustelle PRIVATE ${PROJECT_SOURCE_DIR}/src)
 target_link_libraries(baustelle PRIVATE CLI11::CLI11 spdlog::spdlog fmt::fmt
                                         nlohmann_json::nlohmann_json)
-foreach(module geometry design robot site collision stability logic optim komo motion planner verify report)
+foreach(module ${BAUSTELLE_MODULES})
   if(TARGET baustelle_${module})
     target_link_libraries(baustelle PRIVATE baustelle::${module})
   endif()

@@ -60,8 +60,9 @@ TEST(Bounds, PavilionPartsSequenceAndFullPassTheRecheck) {
     const BoundResult full = solveFull(scene, skeleton, start, options, rng, &seq);
     ASSERT_TRUE(full.feasible) << kSpread[k] << ": " << full.reason;
     EXPECT_TRUE(full.rechecked && full.recheck.ok) << full.recheck.summary();
-    // The re-check sampled the whole path 5x finer than the slices.
-    EXPECT_EQ(full.recheck.samples, (full.solution.numSlices() - 1) * 5);
+    // The re-check sampled the whole path at least 5x finer than the slices (finer where a
+    // point travels more than RecheckOptions::max_step between samples).
+    EXPECT_GE(full.recheck.samples, (full.solution.numSlices() - 1) * 5);
     // P_seq is a lower bound: its switch configurations are those of a relaxation of P_full.
     EXPECT_EQ(full.solution.numSlices(), 4 * options.komo.slices_per_phase + 1);
   }

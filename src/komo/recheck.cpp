@@ -66,11 +66,20 @@ class Checker {
   RecheckReport run() {
     const int S = sol_.numSlices();
     if (sol_.kind == BoundKind::kFull) {
+      // substeps samples per slice interval, then bisection wherever the clearance at both ends
+      // of a piece does not prove that nothing can meet inside it (file comment). The start is
+      // not checked (it is the previous subgoal's end) and counts as clearance 0.
+      const int sub = std::max(1, o_.substeps);
+      double d_prev = 0.0;
       for (int t = 0; t + 1 < S; ++t) {
-        const int sub = substepsFor(t);
-        for (int j = (t == 0 ? 1 : 0); j < sub; ++j) sample(t, static_cast<double>(j) / sub);
+        const double travel = o_.max_step > 0 ? travelOf(t) : 0.0;
+        for (int j = 0; j < sub; ++j) {
+          const double u0 = static_cast<double>(j) / sub, u1 = static_cast<double>(j + 1) / sub;
+          const double d1 = j + 1 < sub ? sample(t, u1) : sample(t + 1, 0.0);
+          refine(t, u0, d_prev, u1, d1, travel / sub);
+          d_prev = d1;
+        }
       }
-      sample(S - 1, 0.0);
     } else {
       for (int t = sol_.kind == BoundKind::kPose ? 0 : 1; t < S; ++t) sample(t, 0.0);
     }
@@ -102,11 +111,9 @@ class Checker {
     return box.lo.cwiseAbs().cwiseMax(box.hi.cwiseAbs()).norm();
   }
 
-  // Samples of slice interval t: at least o_.substeps, and enough that no point of a moving body
-  // or held part travels more than max_step between samples (|dp| <= |do| + angle * radius).
-  int substepsFor(int t) {
-    const int base = std::max(1, o_.substeps);
-    if (!(o_.max_step > 0)) return base;
+  // Bound on how far any point of a moving body or held part travels over slice interval t
+  // (|dp| <= |do| + angle * radius per body, between the interval's ends).
+  double travelOf(int t) {
     double travel = 0;
     std::array<std::vector<Pose>, kNumRobots> before;
     std::array<Pose, kNumRobots> tool_before;
@@ -135,8 +142,19 @@ class Checker {
                                         radius(scene_.part_shape[p.part])));
       }
     }
-    const double need = std::ceil(travel / o_.max_step);
-    return std::clamp(static_cast<int>(std::min(need, 1e6)), base, std::max(base, o_.max_substeps));
+    return travel;
+  }
+
+  // Piece [u0, u1] of slice interval t, with clearances d0, d1 at its ends and every point
+  // travelling at most `travel` over it: two things that both move close by at most 2 travel,
+  // so d0 + d1 > 2 travel proves they cannot meet inside; otherwise bisect, down to max_step.
+  void refine(int t, double u0, double d0, double u1, double d1, double travel) {
+    if (travel <= o_.max_step || d0 + d1 > 2.0 * travel + 2.0 * o_.penetration_tolerance) return;
+    if (++refinements_ > o_.max_refinements) return;
+    const double um = 0.5 * (u0 + u1);
+    const double dm = sample(t, um);
+    refine(t, u0, d0, um, dm, 0.5 * travel);
+    refine(t, um, dm, u1, d1, 0.5 * travel);
   }
 
   Eigen::VectorXd interpolate(int r, int t, double u) const {
@@ -163,18 +181,33 @@ class Checker {
     return toolPose(holder) * sol_.grasps[g].X_HP;
   }
 
+  static double boxGap(const Aabb& a, const Aabb& b) {
+    const Vec3 gap = (a.lo - b.hi).cwiseMax(b.lo - a.hi).cwiseMax(0.0);
+    return gap.norm();
+  }
+
+  // rigid: the two move as one (a held part and its holder's tool), so their distance says
+  // nothing about what happens between samples and is left out of the clearance.
   void pair(const Shape& a, const Pose& X_a, const Aabb& box_a, const Shape& b, const Pose& X_b,
-            const Aabb& box_b, const std::string& name_a, const std::string& name_b, double time) {
-    if (!box_a.overlaps(box_b, o_.penetration_tolerance)) return;
+            const Aabb& box_b, const std::string& name_a, const std::string& name_b, double time,
+            bool rigid = false) {
+    if (!box_a.overlaps(box_b, o_.penetration_tolerance)) {
+      if (!rigid) clearance_ = std::min(clearance_, boxGap(box_a, box_b));
+      return;
+    }
     const double d = signedDistance(a, X_a, b, X_b).distance;
+    if (!rigid) clearance_ = std::min(clearance_, std::max(d, 0.0));
     ++report_.distance_queries;
     report_.min_distance = std::min(report_.min_distance, d);
     if (d < -o_.penetration_tolerance)
       fail(fmt::format("t = {:.3f} s: {} and {} penetrate by {:.4f} m", time, name_a, name_b, -d));
   }
 
-  void sample(int t, double u) {
+  // Checks the state at u in [0, 1) of slice interval t; returns its clearance: the least
+  // distance over the pairs that can change (a lower bound: box gaps for pairs not evaluated).
+  double sample(int t, double u) {
     ++report_.samples;
+    clearance_ = std::numeric_limits<double>::infinity();
     const double time = (1.0 - u) * sol_.times[t] + (u > 0 ? u * sol_.times[t + 1] : 0.0);
     for (int r = 0; r < kNumRobots; ++r) {
       if (!present(r)) continue;
@@ -195,6 +228,7 @@ class Checker {
       int robot;  // robot it belongs to / is held by (-1: static)
       bool ground_contact;
       std::string name;
+      bool tool = false;  // the robot's tool body
     };
     std::vector<Thing> moving, resting;
     for (int r = 0; r < kNumRobots; ++r) {
@@ -204,7 +238,8 @@ class Checker {
         moving.push_back({&m.bodies[b].shape, data_[r].X_WS[b],
                           boundingBox(m.bodies[b].shape, data_[r].X_WS[b]), r,
                           scene_.robots[r].ground_contact[b] != 0,
-                          fmt::format("{} {}", robotName(r), m.bodies[b].name)});
+                          fmt::format("{} {}", robotName(r), m.bodies[b].name),
+                          scene_.robots[r].is_tool_body[b] != 0});
     }
     std::vector<int> held_index;
     for (const PartTrack& p : tracks_) {
@@ -235,9 +270,12 @@ class Checker {
         const Thing& b = moving[j];
         // Robot self-pairs are excluded by the models' design (robot >= 0 on both, equal).
         if (a.robot >= 0 && a.robot == b.robot) continue;
-        pair(*a.shape, a.X, a.box, *b.shape, b.X, b.box, a.name, b.name, time);
+        const bool rigid =
+            (a.tool && b.robot == -1 - a.robot) || (b.tool && a.robot == -1 - b.robot);
+        pair(*a.shape, a.X, a.box, *b.shape, b.X, b.box, a.name, b.name, time, rigid);
       }
     }
+    return clearance_;
   }
 
   void checkPose(const Pose& X, const Pose& X_ref, const std::string& what) {
@@ -329,6 +367,8 @@ class Checker {
   const std::string ground_name_ = "the ground";
   std::vector<PartTrack> tracks_;
   RecheckReport report_;
+  double clearance_ = 0;  // of the current sample (see sample)
+  int refinements_ = 0;
 };
 
 }  // namespace

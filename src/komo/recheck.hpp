@@ -2,8 +2,8 @@
 // The independent re-check of a bound's solution: a separate code path from the NLP features
 // (plain forward kinematics and geometry::signedDistance, no Jacobians, no margins, no relaxed
 // pairs), so a wrong feature or Jacobian cannot hide a bad solution. It checks
-//   - collisions at every sample: P_full at substeps x finer time resolution, and finer where
-//     needed so that no point moves more than max_step between samples (joints linearly
+//   - collisions at every sample: P_full at substeps x finer time resolution, and bisected where
+//     the clearance does not prove the gap between two samples free (joints linearly
 //     interpolated between slices), P_seq/P_pose at the slices; every moving robot body and every
 //     held part against the placed and stocked parts, the crane's mast, the ground (as a large
 //     box), the other robot and the other held parts; a pair fails when it penetrates by more than
@@ -27,10 +27,12 @@ namespace baustelle::komo {
 
 struct RecheckOptions {
   int substeps = 5;  ///< P_full samples per slice interval, at least
-  /// P_full: more samples where needed, so that no point of a moving body or held part travels
-  /// more than this between two samples (m; the verifier's resolution; 0: substeps only) ...
+  /// P_full: between two samples whose clearances (least distance of the pairs that can
+  /// change) do not prove that nothing can meet in between (d0 + d1 <= 2 x the travel of any
+  /// point), bisect until no point travels more than this (m; the verifier's resolution; 0:
+  /// substeps only) ...
   double max_step = 0.01;
-  int max_substeps = 2000;              ///< ... up to this many per slice interval
+  int max_refinements = 200000;         ///< ... with at most this many extra samples in all
   double penetration_tolerance = 1e-3;  ///< m
   double position_tolerance = 1e-3;     ///< m, part poses at the switches
   double angle_tolerance = 0.1 * 3.14159265358979323846 / 180.0;  ///< rad (0.1 degree)

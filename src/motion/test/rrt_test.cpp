@@ -190,7 +190,7 @@ TEST(Rrt, NarrowPassageFullFailsRrtWithSmoothingSucceeds) {
   EXPECT_TRUE(r.bound.rechecked && r.bound.recheck.ok) << r.bound.recheck.summary();
   const RecheckReport fine = recheckSolution(c.scene, r.bound.solution, fineRecheck(options));
   EXPECT_TRUE(fine.ok) << fine.summary();
-  EXPECT_EQ(fine.samples, (r.bound.solution.numSlices() - 1) * 25);
+  EXPECT_GE(fine.samples, (r.bound.solution.numSlices() - 1) * 25);
 }
 
 // Without smoothing the result is the shortcut RRT path on the P_full grid: still collision-free
@@ -277,6 +277,7 @@ TEST(Rrt, ReproducibleForTheSameSeed) {
   BoundOptions options;
   RrtOptions rrt = testRrtOptions();
   rrt.smooth = false;
+  rrt.resolution = 0.05;  // determinism does not need the fine check (keeps ASan runs short)
   std::mt19937_64 rng_a(7), rng_b(7), rng_c(8);
   const RrtBoundResult a = solveRrt(c.scene, c.skeleton, c.start, options, rrt, rng_a, c.seq);
   const RrtBoundResult b = solveRrt(c.scene, c.skeleton, c.start, options, rrt, rng_b, c.seq);

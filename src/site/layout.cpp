@@ -98,8 +98,27 @@ int largestFace(const ConvexPolytope& polytope) {
   throw std::invalid_argument("largestFace: a polytope without faces");
 }
 
+int restingFace(const ConvexPolytope& polytope, const Mat3& R_WP_target) {
+  const double max_area = faceArea(polytope, largestFace(polytope));
+  int best = -1;
+  double best_z = std::numeric_limits<double>::infinity();
+  for (int f = 0; f < static_cast<int>(polytope.faces.size()); ++f) {
+    if (faceArea(polytope, f) < 0.5 * max_area) continue;
+    const double z = (R_WP_target * faceNormal(polytope, f)).z();
+    if (z < best_z - 1e-9) {
+      best_z = z;
+      best = f;
+    }
+  }
+  return best;
+}
+
 Mat3 flatRestingRotation(const ConvexPolytope& polytope) {
-  const Vec3 n = faceNormal(polytope, largestFace(polytope));
+  return flatRestingRotation(polytope, largestFace(polytope));
+}
+
+Mat3 flatRestingRotation(const ConvexPolytope& polytope, int face) {
+  const Vec3 n = faceNormal(polytope, face);
   const Mat3 R_down = Quat::FromTwoVectors(n, -Vec3::UnitZ()).toRotationMatrix();
   std::vector<Eigen::Vector2d> plan;
   plan.reserve(polytope.vertices.size());
@@ -255,7 +274,10 @@ SiteLayout computeSiteLayout(const Design& design, const RobotModel& crane,
   for (int i = 0; i < design.size(); ++i) {
     const ConvexPolytope scaled = scaledPart(design.parts[i], options.part_scale);
     items[i].part = i;
-    items[i].R_SP = flatRestingRotation(scaled);
+    // Right side up: the face that faces down at the target rests on the ground, so the crane
+    // hands the part over nearly as it will sit and the mobile robot need not turn it over (at
+    // the pavilion's flat crown it cannot: its arm would sweep through the neighbours).
+    items[i].R_SP = flatRestingRotation(scaled, restingFace(scaled, design.parts[i].X_WP.linear()));
     for (const Vec3& v : scaled.vertices) items[i].box_S.extend(items[i].R_SP * v);
   }
   std::vector<int> order(items.size());

@@ -8,9 +8,10 @@
 // clearance away from it; the stock yard lies beyond the crane (the side away from the building),
 // outside the mobile robot's base bounds; the mobile robot starts on the opposite side of the
 // building. The stock yard is filled row by row (shelf packing, rows parallel to the building's
-// side, parts sorted by depth): each part lies flat, largest face down on z = 0, turned so its
-// smallest enclosing rectangle is aligned with the rows, with stock_spacing between neighbouring
-// rectangles. The row width is chosen to keep the yard's farthest part closest to the crane.
+// side, parts sorted by depth): each part lies flat on z = 0 right side up (restingFace), turned so
+// its smallest enclosing rectangle is aligned with the rows, with stock_spacing between
+// neighbouring rectangles. The row width is chosen to keep the yard's farthest part closest to the
+// crane.
 
 #include <string>
 #include <vector>
@@ -95,6 +96,14 @@ ReachReport checkSiteReach(const Design& design, const SiteLayout& layout,
 /// -z, then turned about z so its smallest-area enclosing rectangle in plan has its longer side
 /// along x. Returns R_WP (the stock pose's rotation).
 Mat3 flatRestingRotation(const ConvexPolytope& polytope);
+
+/// The same with the given face down.
+Mat3 flatRestingRotation(const ConvexPolytope& polytope, int face);
+
+/// The face a part rests on in the stock: among the faces of at least half the largest face's
+/// area, the one whose normal points most downward with the part at its target (R_WP_target), so
+/// the part lies right side up (a shell panel on its inner face) and need not be turned over.
+int restingFace(const ConvexPolytope& polytope, const Mat3& R_WP_target);
 
 /// Index of the largest face of polytope (the first within 1e-9 relative of the maximum).
 int largestFace(const ConvexPolytope& polytope);

@@ -122,7 +122,8 @@ void expectValidLayout(const Design& d, const SiteOptions& options) {
   const Aabb footprint = d.bounds();
   for (int i = 0; i < d.size(); ++i) {
     const std::string id = d.parts[i].id;
-    // Flat: a proper rotation, lowest vertex on z = 0, the largest face's vertices all on it.
+    // Flat: a proper rotation, lowest vertex on z = 0, the resting face's vertices all on it
+    // (right side up: of the faces at least half the largest, the one facing down at the target).
     const Mat3 R = layout.X_WP_stock[i].linear();
     EXPECT_LT((R.transpose() * R - Mat3::Identity()).norm(), 1e-12) << id;
     EXPECT_NEAR(R.determinant(), 1.0, 1e-12) << id;
@@ -131,12 +132,18 @@ void expectValidLayout(const Design& d, const SiteOptions& options) {
     for (const Vec3& p : v) min_z = std::min(min_z, p.z());
     EXPECT_NEAR(min_z, 0.0, 1e-9) << id;
     const ConvexPolytope& g = d.parts[i].geometry;
-    const int f = largestFace(g);
+    const int f = restingFace(g, d.parts[i].X_WP.linear());
     double face_area = 0;
     for (int k = 0; k < static_cast<int>(g.faces.size()); ++k) {
       face_area = std::max(face_area, faceArea(g, k));
     }
-    EXPECT_NEAR(faceArea(g, f), face_area, 1e-12) << id;
+    EXPECT_GE(faceArea(g, f), 0.5 * face_area - 1e-12) << id;
+    const auto down = [&](int k) { return (d.parts[i].X_WP.linear() * faceNormal(g, k)).z(); };
+    for (int k = 0; k < static_cast<int>(g.faces.size()); ++k) {
+      if (faceArea(g, k) >= 0.5 * face_area) {
+        EXPECT_LE(down(f), down(k) + 1e-9) << id << " face " << k;
+      }
+    }
     for (const int k : g.faces[f]) EXPECT_NEAR(v[k].z(), 0.0, 1e-9) << id << " vertex " << k;
     EXPECT_LT((R * faceNormal(g, f) + Vec3::UnitZ()).norm(), 1e-9) << id;
     // Outside the footprint, apart from every other stocked part, inside the yard box.

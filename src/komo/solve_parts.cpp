@@ -15,7 +15,7 @@ BoundKind parseBoundKind(const std::string& name) {
   if (name == "pose") return BoundKind::kPose;
   if (name == "seq") return BoundKind::kSequence;
   if (name == "full") return BoundKind::kFull;
-  throw InputError("--bound", name, "unknown bound (use pose, seq or full)");
+  throw InputError("--bound", name, "unknown bound (use pose, seq, full or rrt)");
 }
 
 namespace {

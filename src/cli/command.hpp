@@ -37,6 +37,10 @@ GeneratorParams parseParams(const std::string& generator, const std::vector<std:
 
 /// Path of a shipped data file (data/...): $BAUSTELLE_DATA/relative if set, else the source tree.
 std::string dataPath(const std::string& relative);
+/// The JSON document in the file at path (InputError naming the file and the byte when it is not
+/// valid JSON).
+nlohmann::json readJsonFile(const std::string& path);
+
 /// Writes doc to path atomically (a temporary file beside it, then rename).
 void writeJsonAtomically(const nlohmann::json& doc, const std::string& path);
 

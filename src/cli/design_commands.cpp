@@ -3,7 +3,6 @@
 #include <spdlog/spdlog.h>
 
 #include <cstdio>
-#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include <fstream>
@@ -44,14 +43,7 @@ namespace {
 
 /// Per part: placement step / (placed - 1) from a plan file's "placements"; 1 for the rest.
 std::vector<double> placementOrderValues(const Design& design, const std::string& plan_path) {
-  std::ifstream in(plan_path);
-  if (!in) throw InputError(plan_path, "", "cannot open the file");
-  nlohmann::json plan;
-  try {
-    plan = nlohmann::json::parse(in);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(plan_path, fmt::format("byte {}", e.byte), "not valid JSON");
-  }
+  const nlohmann::json plan = readJsonFile(plan_path);
   if (!plan.is_object() || !plan.contains("placements") || !plan["placements"].is_array())
     throw InputError(plan_path, "placements", "missing: not a baustelle plan file");
   const nlohmann::json& placements = plan["placements"];

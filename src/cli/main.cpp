@@ -6,8 +6,10 @@
 #include <cstdio>
 #include <exception>
 
+#include <fmt/format.h>
 #include "cli/command.hpp"
 #include "design/error.hpp"
+#include "design/text_file.hpp"
 
 namespace baustelle::cli {
 
@@ -23,6 +25,15 @@ int runGuarded(const std::function<int()>& body) {
   } catch (const std::exception& e) {
     std::fprintf(stderr, "internal error: %s\n", e.what());
     return kInternal;
+  }
+}
+
+nlohmann::json readJsonFile(const std::string& path) {
+  const std::string text = readTextFile(path);
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    throw InputError(path, fmt::format("byte {}", e.byte), "not valid JSON");
   }
 }
 

@@ -13,6 +13,7 @@
 #include "design/error.hpp"
 #include "design/generate.hpp"
 #include "design/io.hpp"
+#include "design/text_file.hpp"
 #include "logic/construction.hpp"
 #include "logic/pddl_parser.hpp"
 #include "planner/planner.hpp"
@@ -21,23 +22,6 @@
 namespace baustelle::cli {
 
 namespace {
-
-std::string readText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", "cannot open the file");
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-nlohmann::json readPlanJson(const std::string& path) {
-  const std::string text = readText(path);
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path, fmt::format("byte {}", e.byte), "not valid JSON");
-  }
-}
 
 /// The design to plan: --design FILE, --generate NAME, the resumed plan's own record, or the
 /// default pavilion.
@@ -181,7 +165,7 @@ void addPlanCommand(CLI::App& app, int* exit_code) {
         throw InputError("--out", "", "required (or --resume PLAN to continue that file)");
       const std::string out = a->out.empty() ? a->resume : a->out;
       std::unique_ptr<nlohmann::json> resume;
-      if (!a->resume.empty()) resume = std::make_unique<nlohmann::json>(readPlanJson(a->resume));
+      if (!a->resume.empty()) resume = std::make_unique<nlohmann::json>(readJsonFile(a->resume));
 
       const std::optional<PsiKind> psi = parsePsiKind(a->psi);
       if (!psi)
@@ -206,8 +190,8 @@ void addPlanCommand(CLI::App& app, int* exit_code) {
       in.mobile = &mobile;
       in.crane_urdf = a->crane_urdf;
       in.mobile_urdf = a->mobile_urdf;
-      in.crane_urdf_text = readText(crane_path);
-      in.mobile_urdf_text = readText(mobile_path);
+      in.crane_urdf_text = readTextFile(crane_path);
+      in.mobile_urdf_text = readTextFile(mobile_path);
       in.domain = &domain;
 
       const bool quiet = app.get_option("--quiet")->count() > 0;

@@ -14,6 +14,7 @@
 #include "design/error.hpp"
 #include "design/generate.hpp"
 #include "design/io.hpp"
+#include "design/text_file.hpp"
 #include "report/run_report.hpp"
 #include "stability/report.hpp"
 #include "verify/frames.hpp"
@@ -22,22 +23,6 @@
 namespace baustelle::cli {
 
 namespace {
-
-std::string readText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", "cannot read the file");
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-nlohmann::json readJson(const std::string& path) {
-  try {
-    return nlohmann::json::parse(readText(path));
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path, fmt::format("byte {}", e.byte), "not valid JSON");
-  }
-}
 
 // The plan's design without the verifier (for --frames, where the robots are not needed):
 // --design, else design.file (as given, or beside the plan), else regenerated from its origin.
@@ -110,7 +95,7 @@ void addReportCommand(CLI::App& app, int* exit_code) {
       std::string note;
       for (size_t k = 0; k < plans->size(); ++k) {
         const std::string& path = (*plans)[k];
-        const nlohmann::json plan = readJson(path);
+        const nlohmann::json plan = readJsonFile(path);
         runs.push_back(parseRun(plan, path));
         if (k == 0 && frames->empty()) {
           // The verifier's reading of the plan (design hash and URDFs checked) and its frames.
@@ -121,7 +106,7 @@ void addReportCommand(CLI::App& app, int* exit_code) {
         } else {
           designs.push_back(std::make_unique<Design>(planDesign(plan, path, *design)));
           if (k == 0) {
-            nlohmann::json doc = readJson(*frames);
+            nlohmann::json doc = readJsonFile(*frames);
             // Frames name their design; refuse another design's frames (parts would not match).
             if (doc.is_object() && doc.contains("design") && doc["design"].is_string() &&
                 doc["design"].get<std::string>() != designs[0]->name)
@@ -149,7 +134,7 @@ void addReportCommand(CLI::App& app, int* exit_code) {
       page.figures = runFigures(runs, design_ptrs);
       comparisonTable(runs, page.table_header, page.table_rows);
       const nlohmann::json data = viewerData(first, *designs[0], replay, stands);
-      writeReport(*out, readText(findViewerTemplate()), page, data);
+      writeReport(*out, readTextFile(findViewerTemplate()), page, data);
       std::printf("report: %s/index.html (%zu figures)\n", out->c_str(), page.figures.size());
       return kOk;
     });

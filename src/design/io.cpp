@@ -1,6 +1,7 @@
 // Format dispatch, file access (atomic writes) and the hull-checked mesh import shared by the
 // OBJ and COMPAS loaders.
 #include "design/io.hpp"
+#include "design/text_file.hpp"
 
 #include <fmt/format.h>
 #include <unistd.h>
@@ -103,16 +104,7 @@ Part partFromWorldGeometry(std::string id, const ConvexPolytope& geometry_W, dou
 
 namespace {
 
-std::string readText(const std::filesystem::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) {
-    throw InputError(path.string(), "", fmt::format("cannot read: {}", std::strerror(errno)));
-  }
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw InputError(path.string(), "", "read error");
-  return text.str();
-}
+std::string readText(const std::filesystem::path& path) { return readTextFile(path.string()); }
 
 std::string lowerExtension(const std::filesystem::path& path) {
   std::string ext = path.extension().string();

@@ -18,10 +18,8 @@ BoundKind parseBoundKind(const std::string& name) {
   throw InputError("--bound", name, "unknown bound (use pose, seq, full or rrt)");
 }
 
-namespace {
-
-std::vector<int> resolve(const Design& design, const std::vector<std::string>& ids,
-                         const char* flag) {
+std::vector<int> resolvePartIds(const Design& design, const std::vector<std::string>& ids,
+                                const char* flag) {
   std::vector<int> out;
   for (const std::string& id : ids) {
     const int i = design.indexOf(id);
@@ -33,15 +31,13 @@ std::vector<int> resolve(const Design& design, const std::vector<std::string>& i
   return out;
 }
 
-}  // namespace
-
 SolveReport solveParts(const Design& design, const RobotModel& crane, const RobotModel& mobile,
                        const std::vector<std::string>& parts,
                        const std::vector<std::string>& placed, BoundKind bound,
                        const SolvePartsOptions& options, std::uint64_t seed) {
   if (parts.empty()) throw InputError("--part", "", "no part to solve for");
-  const std::vector<int> active = resolve(design, parts, "--part");
-  const std::vector<int> built = resolve(design, placed, "--placed");
+  const std::vector<int> active = resolvePartIds(design, parts, "--part");
+  const std::vector<int> built = resolvePartIds(design, placed, "--placed");
   for (const int p : active)
     if (std::find(built.begin(), built.end(), p) != built.end())
       throw InputError("--placed", design.parts[p].id, "part is both placed and to be placed");

@@ -44,6 +44,11 @@ struct SolveReport {
 /// "pose", "seq" or "full" to a BoundKind; throws InputError("--bound", value, ...) otherwise.
 BoundKind parseBoundKind(const std::string& name);
 
+/// Design indices of part ids given with flag (e.g. "--part"). Throws InputError(flag, id, ...)
+/// for an unknown id or one listed twice.
+std::vector<int> resolvePartIds(const Design& design, const std::vector<std::string>& ids,
+                                const char* flag);
+
 /// Solves placing `parts` (ids, in this order) with `placed` (ids) already built. Throws
 /// InputError naming the flag and the id for an unknown id, a part listed twice or both placed
 /// and to be placed, or an empty part list.

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "design/error.hpp"
+#include "design/text_file.hpp"
 
 namespace baustelle::logic {
 namespace {
@@ -657,13 +658,7 @@ Problem Parser::parseProblemForm(const SExpr& form) {
   return p;
 }
 
-std::string readFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", "cannot open file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+std::string readFile(const std::string& path) { return readTextFile(path); }
 
 const SExpr& singleForm(const std::vector<SExpr>& forms, const std::string& file,
                         const char* what) {

@@ -9,31 +9,14 @@
 
 namespace baustelle::motion {
 
-namespace {
-
-std::vector<int> resolve(const Design& design, const std::vector<std::string>& ids,
-                         const char* flag) {
-  std::vector<int> out;
-  for (const std::string& id : ids) {
-    const int i = design.indexOf(id);
-    if (i < 0) throw InputError(flag, id, "no part with this id in the design");
-    if (std::find(out.begin(), out.end(), i) != out.end())
-      throw InputError(flag, id, "part listed twice");
-    out.push_back(i);
-  }
-  return out;
-}
-
-}  // namespace
-
 RrtSolveReport solvePartsRrt(const Design& design, const RobotModel& crane,
                              const RobotModel& mobile, const std::vector<std::string>& parts,
                              const std::vector<std::string>& placed,
                              const komo::SolvePartsOptions& options, const RrtOptions& rrt,
                              std::uint64_t seed) {
   if (parts.empty()) throw InputError("--part", "", "no part to solve for");
-  const std::vector<int> active = resolve(design, parts, "--part");
-  const std::vector<int> built = resolve(design, placed, "--placed");
+  const std::vector<int> active = komo::resolvePartIds(design, parts, "--part");
+  const std::vector<int> built = komo::resolvePartIds(design, placed, "--placed");
   for (const int p : active)
     if (std::find(built.begin(), built.end(), p) != built.end())
       throw InputError("--placed", design.parts[p].id, "part is both placed and to be placed");

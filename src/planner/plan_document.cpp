@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "design/error.hpp"
+#include "design/text_file.hpp"
 
 namespace baustelle::planner {
 
@@ -44,14 +45,7 @@ Eigen::VectorXd toVector(const nlohmann::json& j, const std::string& file,
 
 }  // namespace
 
-std::string fnv1aHash(const std::string& text) {
-  std::uint64_t h = 14695981039346656037ull;
-  for (const unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return fmt::format("fnv1a64:{:016x}", h);
-}
+std::string fnv1aHash(const std::string& text) { return fnv1a64(text); }
 
 PlanDocument::PlanDocument(PlanHeader header) : header_(std::move(header)) {
   appendElement(t_, nlohmann::json(0.0).dump());

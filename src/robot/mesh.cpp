@@ -10,6 +10,7 @@
 #include <fmt/format.h>
 
 #include "design/error.hpp"
+#include "design/text_file.hpp"
 
 namespace baustelle {
 
@@ -24,13 +25,7 @@ std::string lowerExtension(const std::string& path) {
   return ext;
 }
 
-std::string readWholeFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", "cannot open the mesh file");
-  std::ostringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
-}
+std::string readWholeFile(const std::string& path) { return readTextFile(path); }
 
 Vec3 parseTriple(std::istringstream& in, const std::string& path, int line) {
   Vec3 v;

@@ -11,6 +11,7 @@
 #include "design/error.hpp"
 #include "design/generate.hpp"
 #include "design/io.hpp"
+#include "design/text_file.hpp"
 #include "robot/kinematics.hpp"
 #include "robot/urdf.hpp"
 
@@ -18,14 +19,7 @@ namespace baustelle::verify {
 
 const char* robotName(int robot) { return robot == kCrane ? "crane" : "mobile"; }
 
-std::string fnv1a64(const std::string& text) {
-  std::uint64_t h = 14695981039346656037ull;
-  for (const unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return fmt::format("fnv1a64:{:016x}", h);
-}
+std::string fnv1a64(const std::string& text) { return baustelle::fnv1a64(text); }
 
 nlohmann::json poseToJson(const Pose& X) {
   const Quat q(X.rotation());
@@ -86,13 +80,7 @@ struct Reader {
   }
 };
 
-std::string readText(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", "cannot read the file");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  return buffer.str();
-}
+std::string readText(const std::string& path) { return readTextFile(path); }
 
 Design loadPlanDesign(const Reader& r, const nlohmann::json& plan,
                       const std::string& override_path) {

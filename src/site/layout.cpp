@@ -98,19 +98,29 @@ int largestFace(const ConvexPolytope& polytope) {
   throw std::invalid_argument("largestFace: a polytope without faces");
 }
 
-int restingFace(const ConvexPolytope& polytope, const Mat3& R_WP_target) {
-  const double max_area = faceArea(polytope, largestFace(polytope));
+double topFaceTilt(const ConvexPolytope& polytope, int face) {
+  const Vec3 down = faceNormal(polytope, face);
+  double best = -1.0;  // cos of the angle between a face's normal and "up" (-down)
+  for (int f = 0; f < static_cast<int>(polytope.faces.size()); ++f)
+    best = std::max(best, -faceNormal(polytope, f).dot(down));
+  return std::acos(std::clamp(best, -1.0, 1.0));
+}
+
+int restingFace(const ConvexPolytope& polytope, const Mat3& R_WP_target, double max_top_tilt) {
+  const int largest = largestFace(polytope);
+  const double max_area = faceArea(polytope, largest);
   int best = -1;
   double best_z = std::numeric_limits<double>::infinity();
   for (int f = 0; f < static_cast<int>(polytope.faces.size()); ++f) {
     if (faceArea(polytope, f) < 0.5 * max_area) continue;
+    if (topFaceTilt(polytope, f) > max_top_tilt) continue;
     const double z = (R_WP_target * faceNormal(polytope, f)).z();
     if (z < best_z - 1e-9) {
       best_z = z;
       best = f;
     }
   }
-  return best;
+  return best >= 0 ? best : largest;
 }
 
 Mat3 flatRestingRotation(const ConvexPolytope& polytope) {

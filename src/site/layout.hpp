@@ -100,10 +100,17 @@ Mat3 flatRestingRotation(const ConvexPolytope& polytope);
 /// The same with the given face down.
 Mat3 flatRestingRotation(const ConvexPolytope& polytope, int face);
 
+/// Angle (rad) between "up" and the most upward face normal of polytope resting on face: how far
+/// from level its top face is (0 for a slab, the wedge angle for a voussoir on a joint face).
+double topFaceTilt(const ConvexPolytope& polytope, int face);
+
 /// The face a part rests on in the stock: among the faces of at least half the largest face's
-/// area, the one whose normal points most downward with the part at its target (R_WP_target), so
-/// the part lies right side up (a shell panel on its inner face) and need not be turned over.
-int restingFace(const ConvexPolytope& polytope, const Mat3& R_WP_target);
+/// area that leave a top face level within max_top_tilt (the crane's hook lifts from the top
+/// face and tilts only a little), the one whose normal points most downward with the part at its
+/// target (R_WP_target), so the part lies right side up (a shell panel on its inner face) and
+/// need not be turned over. The largest face when none qualifies.
+int restingFace(const ConvexPolytope& polytope, const Mat3& R_WP_target,
+                double max_top_tilt = 0.15);
 
 /// Index of the largest face of polytope (the first within 1e-9 relative of the maximum).
 int largestFace(const ConvexPolytope& polytope);

@@ -139,8 +139,9 @@ void expectValidLayout(const Design& d, const SiteOptions& options) {
     }
     EXPECT_GE(faceArea(g, f), 0.5 * face_area - 1e-12) << id;
     const auto down = [&](int k) { return (d.parts[i].X_WP.linear() * faceNormal(g, k)).z(); };
+    EXPECT_LE(topFaceTilt(g, f), 0.15 + 1e-12) << id;
     for (int k = 0; k < static_cast<int>(g.faces.size()); ++k) {
-      if (faceArea(g, k) >= 0.5 * face_area) {
+      if (faceArea(g, k) >= 0.5 * face_area && topFaceTilt(g, k) <= 0.15) {
         EXPECT_LE(down(f), down(k) + 1e-9) << id << " face " << k;
       }
     }

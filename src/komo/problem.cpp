@@ -709,6 +709,10 @@ double KomoProblem::mobileToolTargetFactor(int slice, int sub) const {
   double f = 1.0;
   for (int i = 0; i < static_cast<int>(schedule_.size()); ++i)
     f = std::min(f, targetFactor(slice, sub, i));
+  // The start of P_full: the gripper has just released the previous subgoal's last part and
+  // still touches it, so its margin grows from 0 at the start to full at slice 1.
+  if (kind_ == BoundKind::kFull && slice == 0)
+    f = std::min(f, static_cast<double>(sub) / substeps_);
   return f;
 }
 

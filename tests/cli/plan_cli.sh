@@ -26,6 +26,11 @@ expect_exit 0 "plan verifies" -- "$BIN" verify "$TMP/a.json"
 expect_exit 0 "complete" -- "$BIN" plan --generate arch --param pier_height=0 --out "$TMP/arch.json"
 expect_exit 0 "plan verifies" -- "$BIN" verify "$TMP/arch.json"
 
+# A 40-cell BUGA-like shell (the pavilion's generator at 40 cells): plan, verify.
+expect_exit 0 "complete, 40/40 parts" -- "$BIN" plan --generate buga --param cells=40 \
+  --out "$TMP/shell.json"
+expect_exit 0 "plan verifies" -- "$BIN" verify "$TMP/shell.json"
+
 # Same seed, same plan.
 "$BIN" -q plan "${wall[@]}" --seed 3 --out "$TMP/b.json" || fail "second run"
 cmp -s <(strip "$TMP/a.json") <(strip "$TMP/b.json") || fail "the same seed gave a different plan"

@@ -142,9 +142,8 @@ BoundResult solveWithRestarts(BoundKind kind, const Scene& scene, const Skeleton
   }
   out.seconds = clock.seconds();
   if (!out.feasible)
-    out.reason =
-        fmt::format("{} infeasible after {} solve(s) ({} restart(s)) in {:.3f} s; last: {}",
-                    boundTitle(kind), out.solves, out.restarts, out.seconds, out.reason);
+    out.reason = fmt::format("{} infeasible after {} solve(s) ({} restart(s)); last: {}",
+                             boundTitle(kind), out.solves, out.restarts, out.reason);
   return out;
 }
 
@@ -180,8 +179,7 @@ BoundResult solveFull(const Scene& scene, const Skeleton& skeleton, const StartS
   AugmentedLagrangianSolver al(options.solver);
   out.feasible = solveOnce(problem, x, options, options.t_max_full, al, out);
   out.seconds = clock.seconds();
-  if (!out.feasible)
-    out.reason = fmt::format("P_full infeasible in {:.3f} s: {}", out.seconds, out.reason);
+  if (!out.feasible) out.reason = fmt::format("P_full infeasible: {}", out.reason);
   return out;
 }
 
@@ -206,9 +204,7 @@ BoundResult solveFullFrom(const Scene& scene, const Skeleton& skeleton, const St
   AugmentedLagrangianSolver al(options.solver);
   out.feasible = solveOnce(problem, x, options, options.t_max_full, al, out);
   out.seconds = clock.seconds();
-  if (!out.feasible)
-    out.reason =
-        fmt::format("P_full (from a path) infeasible in {:.3f} s: {}", out.seconds, out.reason);
+  if (!out.feasible) out.reason = fmt::format("P_full (from a path) infeasible: {}", out.reason);
   return out;
 }
 

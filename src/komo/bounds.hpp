@@ -68,7 +68,9 @@ struct BoundOptions {
 struct BoundResult {
   BoundKind kind = BoundKind::kPose;
   bool feasible = false;
-  std::string reason;          ///< why infeasible ("" when feasible)
+  /// Why infeasible ("" when feasible); no wall times (those are in seconds), so the same
+  /// solve gives the same reason on any machine (the plan file records reasons).
+  std::string reason;
   double cost = 0;             ///< NLP cost of the returned solution
   double violation = 0;        ///< max constraint violation of the returned solution
   double seconds = 0;          ///< wall time of this bound (P_full: excluding the P_seq it ran)

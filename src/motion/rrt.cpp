@@ -509,9 +509,9 @@ RrtBoundResult solveRrt(const komo::Scene& scene, const komo::Skeleton& skeleton
         stats.validity_checks += ctx.validity().checks();
         bound.reason = fmt::format(
             "P_RRT: no path found for phase {} ({} {}) within the budget ({} iterations, {} "
-            "states in the trees, {:.3f} s)",
+            "states in the trees)",
             k + 1, komo::actionName(skeleton[k].kind), scene.design->parts[skeleton[k].part].id,
-            plan.iterations, plan.tree_size, plan.seconds);
+            plan.iterations, plan.tree_size);
         stats.seconds = clock.seconds();
         bound.seconds = stats.seconds;
         return out;

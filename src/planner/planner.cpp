@@ -1,7 +1,6 @@
 #include "planner/planner.hpp"
 
 #include <algorithm>
-#include <cctype>
 #include <chrono>
 #include <cmath>
 #include <map>
@@ -419,28 +418,7 @@ class Planner {
     return a;
   }
 
-  /// The bounds' reasons name their wall time ("... in 0.012 s"); the plan keeps only what
-  /// does not depend on the machine (docs/plan-format.md), so those are cut.
-  static std::string withoutTimes(const std::string& text) {
-    std::string out;
-    for (std::size_t i = 0; i < text.size();) {
-      if (text.compare(i, 4, " in ") == 0) {
-        std::size_t j = i + 4;
-        while (j < text.size() &&
-               (std::isdigit(static_cast<unsigned char>(text[j])) || text[j] == '.'))
-          ++j;
-        if (j > i + 4 && text.compare(j, 2, " s") == 0) {
-          i = j + 2;
-          continue;
-        }
-      }
-      out += text[i++];
-    }
-    return out;
-  }
-
-  void fail(const Candidate& cand, const std::string& reason_with_times) {
-    const std::string reason = withoutTimes(reason_with_times);
+  void fail(const Candidate& cand, const std::string& reason) {
     // A single-part candidate's failure is that part's; a longer one's is only recorded for
     // parts with no reason yet (the horizon is shortened and they are tried alone).
     for (const int p : cand.parts) {

@@ -13,32 +13,7 @@
 
 // Counts heap allocations while armed, to show that a steady-state query allocates nothing.
 // glibc lets a program replace malloc; not under ASan, which owns the allocator.
-#if !defined(__SANITIZE_ADDRESS__)
-#define BAUSTELLE_COUNT_ALLOCATIONS 1
-namespace {
-std::atomic<bool> g_count_allocations{false};
-std::atomic<long> g_allocations{0};
-}  // namespace
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void __libc_free(void*);
-void* malloc(std::size_t size) {
-  if (g_count_allocations.load(std::memory_order_relaxed)) ++g_allocations;
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t count, std::size_t size) {
-  if (g_count_allocations.load(std::memory_order_relaxed)) ++g_allocations;
-  return __libc_calloc(count, size);
-}
-void* realloc(void* p, std::size_t size) {
-  if (g_count_allocations.load(std::memory_order_relaxed)) ++g_allocations;
-  return __libc_realloc(p, size);
-}
-void free(void* p) { __libc_free(p); }
-}
-#endif
+#include "testing/count_allocations.hpp"
 
 namespace baustelle {
 namespace {
@@ -277,21 +252,21 @@ TEST(CollisionPairs, SteadyStateQueryDoesNotAllocate) {
   CollisionWorkspace ws;
   std::vector<CollisionPair> pairs;
   const CollisionQueryOptions options{.margin = 0.2};
-  g_allocations = 0;
-  g_count_allocations = true;
+  baustelle::testing::allocations = 0;
+  baustelle::testing::counting = true;
   collisionPairs(scene, moving, allowed, options, ws, pairs);  // grows the buffers
-  g_count_allocations = false;
-  EXPECT_GT(g_allocations.load(), 0);  // the counter is live
+  baustelle::testing::counting = false;
+  EXPECT_GT(baustelle::testing::allocations.load(), 0);  // the counter is live
   pairs.reserve(4 * pairs.size() + 64);
   ws.stack.reserve(256);
-  g_allocations = 0;
-  g_count_allocations = true;
+  baustelle::testing::allocations = 0;
+  baustelle::testing::counting = true;
   for (int q = 0; q < 20; ++q) {
     for (CollisionObject& o : moving) o.X_WO.translation() += Vec3(0.01, -0.02, 0.005);
     collisionPairs(scene, moving, allowed, options, ws, pairs);
   }
-  g_count_allocations = false;
-  EXPECT_EQ(g_allocations.load(), 0);
+  baustelle::testing::counting = false;
+  EXPECT_EQ(baustelle::testing::allocations.load(), 0);
   EXPECT_FALSE(pairs.empty());
 }
 #endif

@@ -12,38 +12,12 @@
 #include "komo/bounds.hpp"
 #include "komo/initialisation.hpp"
 
-#if defined(__SANITIZE_ADDRESS__)
-#define BAUSTELLE_KOMO_COUNT_MALLOC 0
-#elif defined(__has_feature)
-#if __has_feature(address_sanitizer)
-#define BAUSTELLE_KOMO_COUNT_MALLOC 0
-#endif
-#endif
-#ifndef BAUSTELLE_KOMO_COUNT_MALLOC
+#include "testing/count_allocations.hpp"
+
+#if defined(BAUSTELLE_COUNT_ALLOCATIONS)
 #define BAUSTELLE_KOMO_COUNT_MALLOC 1
-#endif
-
-namespace {
-std::atomic<long> g_mallocs{0};
-std::atomic<bool> g_counting{false};
-}  // namespace
-
-#if BAUSTELLE_KOMO_COUNT_MALLOC
-extern "C" void* __libc_malloc(std::size_t);
-extern "C" void* __libc_calloc(std::size_t, std::size_t);
-extern "C" void* __libc_realloc(void*, std::size_t);
-extern "C" void* malloc(std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) ++g_mallocs;
-  return __libc_malloc(n);
-}
-extern "C" void* calloc(std::size_t n, std::size_t size) {
-  if (g_counting.load(std::memory_order_relaxed)) ++g_mallocs;
-  return __libc_calloc(n, size);
-}
-extern "C" void* realloc(void* p, std::size_t n) {
-  if (g_counting.load(std::memory_order_relaxed)) ++g_mallocs;
-  return __libc_realloc(p, n);
-}
+#else
+#define BAUSTELLE_KOMO_COUNT_MALLOC 0
 #endif
 
 namespace baustelle::komo {
@@ -53,11 +27,11 @@ long mallocsDuring(KomoProblem& problem, const Eigen::VectorXd& x) {
   NlpEvaluation e;
   e.resize(problem.structure());
   problem.evaluate(x, e);  // warm-up
-  g_mallocs = 0;
-  g_counting = true;
+  baustelle::testing::allocations = 0;
+  baustelle::testing::counting = true;
   for (int i = 0; i < 3; ++i) problem.evaluate(x, e);
-  g_counting = false;
-  return g_mallocs.load();
+  baustelle::testing::counting = false;
+  return baustelle::testing::allocations.load();
 }
 
 TEST(Allocation, EvaluateDoesNotAllocate) {
@@ -75,12 +49,12 @@ TEST(Allocation, EvaluateDoesNotAllocate) {
   KomoProblem full(scene, skeleton, start, BoundKind::kFull);
   EXPECT_EQ(mallocsDuring(full, initialiseFull(full, extractSolution(seq, xs))), 0);
   // The counter works: an allocation is seen.
-  g_mallocs = 0;
-  g_counting = true;
+  baustelle::testing::allocations = 0;
+  baustelle::testing::counting = true;
   std::vector<double>* v = new std::vector<double>(100);
-  g_counting = false;
+  baustelle::testing::counting = false;
   delete v;
-  EXPECT_GE(g_mallocs.load(), 1);
+  EXPECT_GE(baustelle::testing::allocations.load(), 1);
 }
 
 }  // namespace

@@ -14,32 +14,7 @@
 
 // Counting allocations: glibc lets a program replace malloc and friends. Not under ASan, which
 // owns the allocator.
-#if !defined(__SANITIZE_ADDRESS__)
-#define BAUSTELLE_COUNT_ALLOCATIONS 1
-namespace {
-std::atomic<long> gAllocations{0};
-std::atomic<bool> gCounting{false};
-}  // namespace
-extern "C" {
-void* __libc_malloc(std::size_t);
-void* __libc_calloc(std::size_t, std::size_t);
-void* __libc_realloc(void*, std::size_t);
-void __libc_free(void*);
-void* malloc(std::size_t size) {
-  if (gCounting.load(std::memory_order_relaxed)) ++gAllocations;
-  return __libc_malloc(size);
-}
-void* calloc(std::size_t count, std::size_t size) {
-  if (gCounting.load(std::memory_order_relaxed)) ++gAllocations;
-  return __libc_calloc(count, size);
-}
-void* realloc(void* p, std::size_t size) {
-  if (gCounting.load(std::memory_order_relaxed)) ++gAllocations;
-  return __libc_realloc(p, size);
-}
-void free(void* p) { __libc_free(p); }
-}
-#endif
+#include "testing/count_allocations.hpp"
 
 namespace baustelle {
 namespace {
@@ -216,12 +191,12 @@ TEST(AugmentedLagrangian, InnerLoopDoesNotAllocate) {
   solver.solve(p, start);  // set-up
   const auto count = [&](const AugmentedLagrangianOptions& o, int& inner) {
     solver.setOptions(o);
-    gAllocations = 0;
-    gCounting = true;
+    baustelle::testing::allocations = 0;
+    baustelle::testing::counting = true;
     const NlpResult r = solver.solve(p, start);
-    gCounting = false;
+    baustelle::testing::counting = false;
     inner = r.innerIterations;
-    return gAllocations.load();
+    return baustelle::testing::allocations.load();
   };
   int innerShort = 0, innerLong = 0;
   const long allocationsShort = count(shortRun, innerShort);

@@ -27,6 +27,7 @@
 #include "design/generate.hpp"
 #include "komo/bounds.hpp"
 #include "komo/initialisation.hpp"
+#include "komo/test/fixture.hpp"
 #include "robot/urdf.hpp"
 #include "site/layout.hpp"
 
@@ -35,34 +36,12 @@ namespace {
 using namespace baustelle;
 using namespace baustelle::komo;
 
-struct World {
-  Design design;
-  RobotModel crane, mobile;
-  SiteLayout layout;
-};
-
-const World& world() {
-  static const World w = [] {
-    World w;
-    w.design = generateDesign("buga", {}, 1);
-    const std::string dir = std::string(BAUSTELLE_SOURCE_DIR) + "/data/robots/";
-    w.crane = loadUrdf(dir + "crane.urdf");
-    w.mobile = loadUrdf(dir + "mobile.urdf");
-    w.layout = computeSiteLayout(w.design, w.crane, w.mobile);
-    return w;
-  }();
-  return w;
-}
-
-std::vector<int> neighboursBelow(const Design& d, int part) {
-  std::vector<int> out;
-  for (const int n : d.neighbours[part])
-    if (d.parts[n].X_WP.translation().z() < d.parts[part].X_WP.translation().z()) out.push_back(n);
-  return out;
-}
+using test::neighboursBelow;
+using test::pavilion;
+using test::World;
 
 Scene sceneFor(int part) {
-  const World& w = world();
+  const World& w = pavilion();
   const std::vector<int> active = {part};
   return makeScene(w.design, w.crane, w.mobile, w.layout, neighboursBelow(w.design, part), active);
 }
@@ -81,7 +60,7 @@ double quantile(std::vector<double> v, double q) {
 }
 
 void BM_PavilionTable(benchmark::State& state) {
-  const World& w = world();
+  const World& w = pavilion();
   const std::vector<int> parts = surveyParts();
   for (auto _ : state) {
     struct Row {
@@ -193,7 +172,7 @@ void BM_PavilionParts(benchmark::State& state) {
     state.SkipWithError("set BAUSTELLE_BENCH_PARTS=P035,P018,... to run");
     return;
   }
-  const World& w = world();
+  const World& w = pavilion();
   for (auto _ : state) {
     for (const std::string& id : splitIds(env)) {
       const int part = w.design.indexOf(id);
@@ -222,7 +201,7 @@ void BM_PavilionAllParts(benchmark::State& state) {
     state.SkipWithError("set BAUSTELLE_BENCH_ALL=1 to run the sweep over all parts");
     return;
   }
-  const World& w = world();
+  const World& w = pavilion();
   const int n = static_cast<int>(w.design.parts.size());
   for (auto _ : state) {
     int seq_ok = 0, seq_first = 0, full_ok = 0;
@@ -274,7 +253,7 @@ BENCHMARK(BM_PavilionAllParts)->Iterations(1)->Unit(benchmark::kSecond);
 
 template <BoundKind kKind>
 void BM_Bound(benchmark::State& state) {
-  const World& w = world();
+  const World& w = pavilion();
   const int part = w.design.indexOf("P201");
   const Scene scene = sceneFor(part);
   const Skeleton skeleton = sequentialSkeleton({part});

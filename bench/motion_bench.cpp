@@ -23,6 +23,7 @@
 #include "design/generate.hpp"
 #include "komo/bounds.hpp"
 #include "komo/scene.hpp"
+#include "komo/test/fixture.hpp"
 #include "motion/rrt.hpp"
 #include "motion/validity.hpp"
 #include "robot/kinematics.hpp"
@@ -34,32 +35,9 @@ namespace {
 using namespace baustelle;
 using namespace baustelle::komo;
 
-struct World {
-  Design design;
-  RobotModel crane, mobile;
-  SiteLayout layout;
-};
-
-const World& pavilion() {
-  static const World world = [] {
-    World w;
-    w.design = generateDesign("buga", {}, 1);
-    const std::string dir = std::string(BAUSTELLE_SOURCE_DIR) + "/data/robots/";
-    w.crane = loadUrdf(dir + "crane.urdf");
-    w.mobile = loadUrdf(dir + "mobile.urdf");
-    w.layout = computeSiteLayout(w.design, w.crane, w.mobile);
-    return w;
-  }();
-  return world;
-}
-
-std::vector<int> neighboursBelow(const Design& design, int part) {
-  std::vector<int> out;
-  const double z = design.parts[part].X_WP.translation().z();
-  for (const int n : design.neighbours[part])
-    if (design.parts[n].X_WP.translation().z() < z) out.push_back(n);
-  return out;
-}
+using test::neighboursBelow;
+using test::pavilion;
+using test::World;
 
 Scene sceneFor(const World& w, int part) {
   const std::vector<int> active = {part};

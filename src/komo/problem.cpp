@@ -676,33 +676,28 @@ KomoProblem::Carrier KomoProblem::heldCarrier(int slice, int sched, int sub) con
   return graspCarrier(slice, slices_[slice].grasp[sched], sub);
 }
 
-// The margin factor of a relaxed pair: 1 normal, 0 contact allowed, < 0 skipped. Between two
+// The margin factor of a relaxed pair from its rules at the two slices around a sample (0
+// normal, 1 contact allowed, 2 skipped): 1 normal, 0 contact allowed, < 0 skipped. Between two
 // slices it is interpolated linearly, so the tool approaches (and leaves) its contact at a
 // steady pace instead of having to jump the whole margin in one step.
-double KomoProblem::toolFactor(int slice, int sub, int sched, int robot) const {
-  const auto factor = [&](int t) {
-    const char rule = slices_[t].tool_rule[sched][robot];
-    return rule == 2 ? -1.0 : rule == 1 ? 0.0 : 1.0;
-  };
-  const double a = factor(slice);
+double KomoProblem::blendedFactor(char rule_a, char rule_b, int sub) const {
+  const auto factor = [](char rule) { return rule == 2 ? -1.0 : rule == 1 ? 0.0 : 1.0; };
+  const double a = factor(rule_a);
   if (sub == 0) return a;
-  const double b = factor(slice + 1);
+  const double b = factor(rule_b);
   if (a < 0 && b < 0) return -1.0;
   const double u = static_cast<double>(sub) / substeps_;
   return (1.0 - u) * std::max(a, 0.0) + u * std::max(b, 0.0);
 }
 
+double KomoProblem::toolFactor(int slice, int sub, int sched, int robot) const {
+  const char next = sub == 0 ? 0 : slices_[slice + 1].tool_rule[sched][robot];
+  return blendedFactor(slices_[slice].tool_rule[sched][robot], next, sub);
+}
+
 double KomoProblem::groundFactor(int slice, int sub, int sched) const {
-  const auto factor = [&](int t) {
-    const char rule = slices_[t].ground_skip[sched];
-    return rule == 2 ? -1.0 : rule == 1 ? 0.0 : 1.0;
-  };
-  const double a = factor(slice);
-  if (sub == 0) return a;
-  const double b = factor(slice + 1);
-  if (a < 0 && b < 0) return -1.0;
-  const double u = static_cast<double>(sub) / substeps_;
-  return (1.0 - u) * std::max(a, 0.0) + u * std::max(b, 0.0);
+  const char next = sub == 0 ? 0 : slices_[slice + 1].ground_skip[sched];
+  return blendedFactor(slices_[slice].ground_skip[sched], next, sub);
 }
 
 double KomoProblem::mobileToolTargetFactor(int slice, int sub) const {
@@ -717,11 +712,9 @@ double KomoProblem::mobileToolTargetFactor(int slice, int sub) const {
 }
 
 double KomoProblem::targetFactor(int slice, int sub, int sched) const {
-  const auto factor = [&](int t) { return slices_[t].near_target[sched] ? 0.0 : 1.0; };
-  const double a = factor(slice);
-  if (sub == 0) return a;
-  const double u = static_cast<double>(sub) / substeps_;
-  return (1.0 - u) * a + u * factor(slice + 1);
+  // near_target is rule 1 (contact allowed) where set, rule 0 elsewhere.
+  const char next = sub == 0 ? 0 : slices_[slice + 1].near_target[sched];
+  return blendedFactor(slices_[slice].near_target[sched], next, sub);
 }
 
 bool KomoProblem::staticPartAt(int slice, int sched, Pose& X_WP) const {

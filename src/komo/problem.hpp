@@ -306,6 +306,8 @@ class KomoProblem final : public NlpProblem {
   /// allowed, < 0 skipped (held); and of (held part, ground).
   double toolFactor(int slice, int sub, int sched, int robot) const;
   /// 0 at a slice where held part sched is at its target, 1 otherwise (blended in between).
+  /// Margin factor from the rules of the slices around a sample (problem.cpp).
+  double blendedFactor(char rule_a, char rule_b, int sub) const;
   /// min over the scheduled parts of targetFactor: the gripper's margin factor.
   double mobileToolTargetFactor(int slice, int sub) const;
   double targetFactor(int slice, int sub, int sched) const;

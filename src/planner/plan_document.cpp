@@ -161,6 +161,17 @@ PlanDocument PlanDocument::fromJson(const nlohmann::json& plan, const std::strin
   const nlohmann::json& subgoals = need(plan, "subgoals", file, "");
   const nlohmann::json& grasps = need(plan, "grasps", file, "");
   const nlohmann::json& placements = need(plan, "placements", file, "");
+  // Grasps and placements by subgoal, in one pass each.
+  std::vector<nlohmann::json> grasps_of(subgoals.size(), nlohmann::json::array());
+  std::vector<nlohmann::json> placements_of(subgoals.size(), nlohmann::json::array());
+  const auto fileBySubgoal = [&](const nlohmann::json& items, std::vector<nlohmann::json>& out) {
+    for (const auto& item : items) {
+      const int k = item.value("subgoal", -1);
+      if (k >= 0 && k < static_cast<int>(out.size())) out[k].push_back(item);
+    }
+  };
+  fileBySubgoal(grasps, grasps_of);
+  fileBySubgoal(placements, placements_of);
   std::size_t sample = 1;
   for (std::size_t i = 0; i < subgoals.size(); ++i) {
     const std::string where = fmt::format("subgoals[{}]", i);
@@ -173,10 +184,8 @@ PlanDocument PlanDocument::fromJson(const nlohmann::json& plan, const std::strin
       r.q_crane.push_back(toVector(crane[sample], file, at));
       r.q_mobile.push_back(toVector(mobile[sample], file, at));
     }
-    for (const auto& g : grasps)
-      if (g.value("subgoal", -1) == static_cast<int>(i)) r.grasps.push_back(g);
-    for (const auto& p : placements)
-      if (p.value("subgoal", -1) == static_cast<int>(i)) r.placements.push_back(p);
+    r.grasps = std::move(grasps_of[i]);
+    r.placements = std::move(placements_of[i]);
     try {
       doc.append(r);
     } catch (const std::invalid_argument& e) {

@@ -1,4 +1,5 @@
 #include "report/design_picture.hpp"
+#include "report/svg_chart.hpp"
 
 #include <unistd.h>
 
@@ -78,29 +79,6 @@ Rgb ramp(double t) {
 const Rgb kPartColour = hexColour(0xd9b47e);    // timber
 const Rgb kGroundColour = hexColour(0xc4553b);  // terracotta
 const char* kStroke = "#2e2a26";
-
-std::string escapeXml(const std::string& s) {
-  std::string out;
-  for (char c : s) {
-    switch (c) {
-      case '&':
-        out += "&amp;";
-        break;
-      case '<':
-        out += "&lt;";
-        break;
-      case '>':
-        out += "&gt;";
-        break;
-      case '"':
-        out += "&quot;";
-        break;
-      default:
-        out += c;
-    }
-  }
-  return out;
-}
 
 /// The faces of all parts, without those completely covered by interfaces (the shared side
 /// faces of a shell are never visible and would only confuse the painter's algorithm).
@@ -237,7 +215,7 @@ std::string designSvg(const Design& design, const DesignPictureOptions& options)
   svg += fmt::format(
       "<text x=\"{:.1f}\" y=\"{:.1f}\" font-size=\"{:.1f}\" font-weight=\"bold\" "
       "fill=\"#222\">{}</text>\n",
-      margin, 0.65 * title_h, 0.5 * title_h, escapeXml(title));
+      margin, 0.65 * title_h, 0.5 * title_h, escapeXmlText(title));
   const std::string oblique_caption =
       fmt::format("oblique view (azimuth {:g}\u00b0, elevation {:g}\u00b0)", options.azimuth_deg,
                   options.elevation_deg);
@@ -289,7 +267,7 @@ std::string designSvg(const Design& design, const DesignPictureOptions& options)
     for (int i = 0; i < n; ++i) {
       const Vec2 q = toScreen(0, design.parts[i].X_WP.translation());
       svg += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\">{}</text>\n", q.x(), q.y() + 0.35 * font,
-                         escapeXml(design.parts[i].id));
+                         escapeXmlText(design.parts[i].id));
     }
     svg += "</g>\n";
   }
@@ -310,14 +288,14 @@ std::string designSvg(const Design& design, const DesignPictureOptions& options)
     svg += fmt::format(
         "<rect x=\"{:.1f}\" y=\"{:.1f}\" width=\"{:.1f}\" height=\"{:.1f}\" fill=\"{}\" "
         "stroke=\"{}\" stroke-width=\"{:.2f}\"/>\n<text x=\"{:.1f}\" y=\"{:.1f}\">{}</text>\n",
-        x, ly - 0.8 * sw, sw, sw, fill, kStroke, outline_w, x + 1.3 * sw, ly, escapeXml(text));
+        x, ly - 0.8 * sw, sw, sw, fill, kStroke, outline_w, x + 1.3 * sw, ly, escapeXmlText(text));
     x += 1.3 * sw + 0.62 * font * text.size() + 1.5 * sw;
   };
   if (by_value) {
     const int steps = 24;
     const double ramp_w = 0.3 * panel_w;
     svg += fmt::format("<text x=\"{:.1f}\" y=\"{:.1f}\">{}: first</text>\n", x, ly,
-                       escapeXml(options.value_label));
+                       escapeXmlText(options.value_label));
     x += 0.62 * font * (options.value_label.size() + 8);
     for (int s = 0; s < steps; ++s) {
       svg += fmt::format(

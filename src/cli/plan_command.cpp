@@ -137,6 +137,9 @@ void addPlanCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--rrt-iterations", a->options.rrt.max_iterations,
                   "RRT-Connect iterations per phase (P_RRT's budget)")
       ->capture_default_str();
+  cmd->add_option("--rrt-retry-iterations", a->options.rrt_retry_iterations,
+                  "RRT-Connect iterations per phase when a part that failed before is retried")
+      ->capture_default_str();
   cmd->add_option("--rrt-resolution", a->options.rrt.resolution,
                   "m of tool travel between checked states in P_RRT")
       ->capture_default_str();

@@ -424,6 +424,20 @@ void KomoProblem::buildObjectives() {
       approach("retreat", e_ho + 1, p.crane_grasp, p.mobile_grasp, Pose::Identity());
       approach("retreat", e_pl + 1, p.mobile_grasp, -1, scene_.X_WP_target[p.part]);
     }
+    // The retreat from the part the previous subgoal placed: at slice 1 the gripper, shifted
+    // forward along its approach axis, is where it was at the start (a straight pull-back).
+    if (start_.mobile_released && S >= 1) {
+      const RobotInstance& mobile = scene_.robots[kMobile];
+      RobotData data(scene_.model(kMobile));
+      data.X_WB = mobile.X_WB;
+      forwardKinematics(scene_.model(kMobile), data, start_.q_mobile);
+      Objective& o = add(Type::kPoseEquality, Block::kEquality, "retreat mobile start @1", 6);
+      o.slice = 1;
+      o.lhs.tool_robot = kMobile;
+      o.lhs.offset_H = options_.approach_distance * mobile.approach_H;
+      o.rhs.X_W = data.X_WL[mobile.tool_frame];
+      addSliceCols(o, 1, kMobile);
+    }
   }
   if (kind_ == BoundKind::kFull) {
     const auto zeroVelocity = [&](int t, int r, const std::string& why) {
@@ -705,9 +719,15 @@ double KomoProblem::mobileToolTargetFactor(int slice, int sub) const {
   for (int i = 0; i < static_cast<int>(schedule_.size()); ++i)
     f = std::min(f, targetFactor(slice, sub, i));
   // The start of P_full: the gripper has just released the previous subgoal's last part and
-  // still touches it, so its margin grows from 0 at the start to full at slice 1.
-  if (kind_ == BoundKind::kFull && slice == 0)
-    f = std::min(f, static_cast<double>(sub) / substeps_);
+  // still touches it, so its margin grows from 0 at the start to full at slice 1; after a
+  // release it is 0 up to the retreat pose at slice 1 (between the placed neighbours) and full
+  // from slice 2.
+  if (kind_ == BoundKind::kFull) {
+    const double u = static_cast<double>(sub) / substeps_;
+    const int ramp = start_.mobile_released ? 1 : 0;
+    if (slice < ramp) f = 0.0;
+    if (slice == ramp) f = std::min(f, u);
+  }
   return f;
 }
 
@@ -983,6 +1003,12 @@ void KomoProblem::evalPoseEquality(Objective& o) {
       X = graspWorldPose(t, ps.grasp, 0, ps.offset_H);
       c = graspCarrier(t, ps.grasp);
       c.offset_H = ps.offset_H;
+    } else if (ps.tool_robot >= 0) {
+      const int r = ps.tool_robot, frame = scene_.robots[r].tool_frame;
+      const Pose& X_WH = dataAt(r, t, 0).X_WL[frame];
+      X = X_WH;
+      X.translation() += X_WH.linear() * ps.offset_H;
+      c = Carrier{r, frame, -1, t, 0, ps.offset_H};
     } else {
       X = ps.X_W;
       c = Carrier{};

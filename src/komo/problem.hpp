@@ -210,10 +210,12 @@ class KomoProblem final : public NlpProblem {
     int offset = 0;  ///< first column in x
     int size = 0;
   };
-  /// One side of a pose equality: a held part (grasp >= 0) or a fixed pose.
+  /// One side of a pose equality: a held part (grasp >= 0), a robot's tool frame (tool_robot
+  /// >= 0, no grasp) or a fixed pose.
   struct PoseSide {
     int grasp = -1;
-    Vec3 offset_H = Vec3::Zero();  ///< held part shifted by this in H (approach poses)
+    int tool_robot = -1;
+    Vec3 offset_H = Vec3::Zero();  ///< held part (tool) shifted by this in H (approach poses)
     Pose X_W = Pose::Identity();
   };
   struct Objective {

@@ -116,6 +116,11 @@ Scene makeScene(const Design& design, const RobotModel& crane, const RobotModel&
 struct StartState {
   Eigen::VectorXd q_crane;
   Eigen::VectorXd q_mobile;
+  /// The mobile robot's gripper has just released a part here (the previous subgoal placed it)
+  /// and still touches it: P_full then starts with a straight retreat (KomoOptions::
+  /// approach_distance back along the approach axis at slice 1), so the gripper does not cut
+  /// through that part or its neighbours on the way out.
+  bool mobile_released = false;
   const Eigen::VectorXd& q(int robot) const { return robot == kCrane ? q_crane : q_mobile; }
 };
 

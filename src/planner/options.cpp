@@ -33,6 +33,7 @@ nlohmann::json toJson(const PlannerOptions& o) {
           {"t_max_seq", o.bound.t_max_seq},
           {"t_max_full", o.bound.t_max_full},
           {"rrt_iterations", o.rrt.max_iterations},
+          {"rrt_retry_iterations", o.rrt_retry_iterations},
           {"rrt_resolution", o.rrt.resolution}};
 }
 
@@ -74,6 +75,7 @@ PlannerOptions optionsFromJson(const nlohmann::json& j, const std::string& file)
   read(j, "t_max_seq", o.bound.t_max_seq, file);
   read(j, "t_max_full", o.bound.t_max_full, file);
   read(j, "rrt_iterations", o.rrt.max_iterations, file);
+  read(j, "rrt_retry_iterations", o.rrt_retry_iterations, file);
   read(j, "rrt_resolution", o.rrt.resolution, file);
   try {
     validate(o);
@@ -103,6 +105,8 @@ void validate(const PlannerOptions& o) {
   if (!(o.bound.t_max_seq > 0)) bad("--t-max-seq", o.bound.t_max_seq, "must be > 0");
   if (!(o.bound.t_max_full > 0)) bad("--t-max-full", o.bound.t_max_full, "must be > 0");
   if (o.rrt.max_iterations < 1) bad("--rrt-iterations", o.rrt.max_iterations, "must be >= 1");
+  if (o.rrt_retry_iterations < 1)
+    bad("--rrt-retry-iterations", o.rrt_retry_iterations, "must be >= 1");
   if (!(o.rrt.resolution > 0)) bad("--rrt-resolution", o.rrt.resolution, "must be > 0");
 }
 

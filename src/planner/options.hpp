@@ -44,6 +44,10 @@ struct PlannerOptions {
   bool use_rrt = true;  ///< P_RRT when P_full fails (--no-rrt disables)
   /// P_RRT's options; max_iterations per phase is --rrt-iterations (the deterministic budget).
   motion::RrtOptions rrt;
+  /// RRT-Connect iterations per phase when a part whose bounds failed before is tried again
+  /// (--rrt-retry-iterations): the retry comes when nothing else can be placed, so it gets the
+  /// larger budget (its time safety net grows in proportion).
+  int rrt_retry_iterations = 10'000;
   /// The bounds' options; the planner's defaults differ from komo's in the budgets: restarts are
   /// counted (max_restarts) and t_max is a safety net.
   komo::BoundOptions bound = defaultBoundOptions();
@@ -55,7 +59,8 @@ struct PlannerOptions {
 
 /// Options as JSON, keys named after the CLI flags ("psi", "n_max", "expansions",
 /// "min_candidates", "epsilon", "max_candidates", "rrt", "part_scale", "n_t", "phase_duration",
-/// "max_restarts", "t_max_pose", "t_max_seq", "t_max_full", "rrt_iterations", "rrt_resolution").
+/// "max_restarts", "t_max_pose", "t_max_seq", "t_max_full", "rrt_iterations",
+/// "rrt_retry_iterations", "rrt_resolution").
 nlohmann::json toJson(const PlannerOptions& options);
 
 /// The inverse of toJson; missing keys keep their defaults. Throws InputError(file, "options.KEY",

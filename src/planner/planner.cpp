@@ -359,6 +359,7 @@ class Planner {
 
     const std::vector<int> placed = placedList();
     komo::StartState start{last_crane_, last_mobile_};
+    start.mobile_released = !placed.empty();
     for (std::size_t c = 0; c < all.size(); ++c) {
       Candidate& cand = all[c];
       ++a.evaluated;
@@ -399,8 +400,14 @@ class Planner {
       }
       spdlog::info("{}: P_full failed: {}", label, full.reason);
       if (options_.use_rrt) {
+        motion::RrtOptions rrt_options = options_.rrt;
+        if (cand.known_failing && options_.rrt_retry_iterations > rrt_options.max_iterations) {
+          rrt_options.t_max *= static_cast<double>(options_.rrt_retry_iterations) /
+                               static_cast<double>(rrt_options.max_iterations);
+          rrt_options.max_iterations = options_.rrt_retry_iterations;
+        }
         motion::RrtBoundResult rrt =
-            motion::solveRrt(scene, cand.skeleton, start, options_.bound, options_.rrt, rng, seq);
+            motion::solveRrt(scene, cand.skeleton, start, options_.bound, rrt_options, rng, seq);
         counts.rrt.add(rrt.bound);
         if (rrt.bound.feasible) {
           a.success = true;

@@ -11,6 +11,7 @@
 
 #include "fixture.hpp"
 #include "komo/initialisation.hpp"
+#include "robot/kinematics.hpp"
 
 namespace baustelle::komo {
 namespace {
@@ -151,6 +152,49 @@ TEST(Bounds, UnreachablePlacementIsInfeasibleWithItsReason) {
   const BoundResult full = solveFull(scene, skeleton, siteStartState(w.layout), options, rng);
   EXPECT_FALSE(full.feasible);
   EXPECT_NE(full.reason.find("P_seq infeasible"), std::string::npos) << full.reason;
+}
+
+// Two subgoals in a row, as the planner runs them: the second P_full starts where the first
+// ended, with the gripper still touching the part it placed. Its slice 1 is the straight
+// retreat (the tool approach_distance back along its approach axis, same orientation), and
+// the whole path, the way out included, passes the re-check.
+TEST(Bounds, FullAfterAPlacementStartsWithTheRetreat) {
+  const auto& w = test::pavilion();
+  // The first ground part with a ground neighbour whose own P_full succeeds from the site start.
+  BoundOptions options;
+  std::mt19937_64 rng(3);
+  int first = -1, second = -1;
+  BoundResult a;
+  for (const int g : w.design.groundParts()) {
+    for (const int n : w.design.neighbours[g])
+      if (w.design.parts[n].ground) second = n;
+    if (second < 0) continue;
+    a = solveFull(test::sceneFor(w, {g}, {}), sequentialSkeleton({g}), siteStartState(w.layout),
+                  options, rng);
+    if (a.feasible) {
+      first = g;
+      break;
+    }
+  }
+  ASSERT_GE(first, 0);
+  StartState start{a.solution.q[kCrane].back(), a.solution.q[kMobile].back()};
+  start.mobile_released = true;
+  const Scene scene = test::sceneFor(w, {second}, {first});
+  const BoundResult b = solveFull(scene, sequentialSkeleton({second}), start, options, rng);
+  ASSERT_TRUE(b.feasible) << b.reason;
+  EXPECT_TRUE(b.rechecked && b.recheck.ok) << b.recheck.summary();
+
+  const RobotInstance& mobile = scene.robots[kMobile];
+  RobotData data(scene.model(kMobile));
+  data.X_WB = mobile.X_WB;
+  const auto tool = [&](const Eigen::VectorXd& q) {
+    forwardKinematics(scene.model(kMobile), data, q);
+    return data.X_WL[mobile.tool_frame];
+  };
+  const Pose X0 = tool(start.q_mobile), X1 = tool(b.solution.q[kMobile][1]);
+  const Vec3 back = -options.komo.approach_distance * (X0.linear() * mobile.approach_H);
+  EXPECT_LT((X1.translation() - (X0.translation() + back)).norm(), 1e-3);
+  EXPECT_LT(Eigen::AngleAxisd(X0.linear().transpose() * X1.linear()).angle(), 1e-3);
 }
 
 TEST(Bounds, RestartsRandomiseOnlyTheMobileBase) {

@@ -161,16 +161,19 @@ TEST(Features, FullProblemJacobians) {
   const int part = 300;
   const Scene scene = test::sceneFor(w, {part}, test::neighboursBelow(w.design, part));
   const Skeleton skeleton = sequentialSkeleton({part});
-  KomoProblem seq(scene, skeleton, siteStartState(w.layout), BoundKind::kSequence, wideMargins());
+  // As after a placement: P_full begins with the gripper's retreat.
+  StartState start = siteStartState(w.layout);
+  start.mobile_released = true;
+  KomoProblem seq(scene, skeleton, start, BoundKind::kSequence, wideMargins());
   const Eigen::VectorXd xs = initialiseSequence(seq);
-  KomoProblem full(scene, skeleton, siteStartState(w.layout), BoundKind::kFull, wideMargins());
+  KomoProblem full(scene, skeleton, start, BoundKind::kFull, wideMargins());
   const Eigen::VectorXd x0 = initialiseFull(full, extractSolution(seq, xs));
   std::mt19937_64 rng(29);
   const Eigen::VectorXd x = perturbed(full, x0, rng, 0.03);
   expectAccurate(
       checkFeatures(full, x, 1e-5),
       {"touch crane", "touch mobile", "pick", "handover", "fitPose", "postLift",
-       "preHandover height", "acceleration crane", "acceleration mobile",
+       "preHandover height", "retreat mobile start", "acceleration crane", "acceleration mobile",
        "zero velocity crane pick", "zero velocity mobile handover", "velocity limit crane",
        "collision crane", "collision mobile", "collision held", "collision cross"},
       "P_full");

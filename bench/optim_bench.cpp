@@ -4,12 +4,22 @@
 // and warm; and the factorisation of its normal equations by our LDL^T, Eigen's
 // SimplicialLDLT and (when linked) CHOLMOD.
 //
+// The PFull* benchmarks use a synthetic Jacobian shaped like KOMO's P_full trajectory NLP (81
+// slices x 12 joints, banded): the per-structure pattern work of the solver's Workspace (Gram
+// pattern, fill-reducing ordering, analysis; against a copy of the previous sort-every-pair
+// construction) and the numeric factorisation of its normal matrix.
+//
 // Run: bin/optim_bench   (PathSpeedup reports ipopt_s / ours_s as "ratio")
+//      bin/optim_bench --benchmark_filter=PFull
 #include <benchmark/benchmark.h>
 
+#include <Eigen/OrderingMethods>
 #include <Eigen/SparseCholesky>
+#include <algorithm>
 #include <array>
 #include <chrono>
+#include <numeric>
+#include <random>
 
 #include "optim/augmented_lagrangian.hpp"
 #include "optim/ipopt_solver.hpp"
@@ -222,6 +232,223 @@ void BM_FactorizeCholmodSimplicial(benchmark::State& state) {
 }
 BENCHMARK(BM_FactorizeCholmodSimplicial)->Unit(benchmark::kMicrosecond);
 #endif
+
+/// A synthetic P_full structure: 81 slices x 12 joints (4 crane joints then 8 mobile joints per
+/// slice, slice-major), acceleration residuals over slices t-2, t-1, t per joint; equalities for
+/// the crane's pose (its 4 joints) and the handover (all 12 joints) at four slices; per slice
+/// collision inequalities over each robot and over both (the crane's joints declared twice, as
+/// two bodies' Jacobians would); substep collision rows interpolating slices t and t+1 (24
+/// joints). Half-bandwidth of J^T J in natural order: 24. Random values, fixed seed.
+struct PFullProblem {
+  NlpStructure s;
+  Eigen::VectorXd residualValues, equalityValues, inequalityValues;
+};
+PFullProblem pFullProblem() {
+  constexpr int kSlices = 81, kCrane = 4, kJoints = 12;
+  const auto var = [](int t, int j) { return kJoints * t + j; };
+  PFullProblem p;
+  NlpStructure& s = p.s;
+  s.numVariables = kSlices * kJoints;
+  int row = 0;
+  for (int t = 2; t < kSlices; ++t)
+    for (int j = 0; j < kJoints; ++j, ++row)
+      for (int dt = 2; dt >= 0; --dt) s.residualJacobian.add(row, var(t - dt, j));
+  s.numResiduals = row;
+  row = 0;
+  for (int t = 20; t < kSlices; t += 20) {
+    for (int k = 0; k < 6; ++k, ++row) s.equalityJacobian.addBlock(row, 1, var(t, 0), kCrane);
+    for (int k = 0; k < 6; ++k, ++row) s.equalityJacobian.addBlock(row, 1, var(t, 0), kJoints);
+  }
+  s.numEqualities = row;
+  row = 0;
+  for (int t = 0; t < kSlices; ++t) {
+    for (int k = 0; k < 3; ++k, ++row) s.inequalityJacobian.addBlock(row, 1, var(t, 0), kCrane);
+    for (int k = 0; k < 3; ++k, ++row)
+      s.inequalityJacobian.addBlock(row, 1, var(t, kCrane), kJoints - kCrane);
+    for (int k = 0; k < 4; ++k, ++row) {
+      s.inequalityJacobian.addBlock(row, 1, var(t, 0), kJoints);
+      s.inequalityJacobian.addBlock(row, 1, var(t, 0), kCrane);
+    }
+    if (t + 1 < kSlices)
+      for (int k = 0; k < 4; ++k, ++row) s.inequalityJacobian.addBlock(row, 1, var(t, 0), 24);
+  }
+  s.numInequalities = row;
+  std::mt19937_64 rng(7);
+  std::normal_distribution<double> normal;
+  const auto random = [&](const JacobianPattern& pattern) {
+    return Eigen::VectorXd(
+        Eigen::VectorXd::NullaryExpr(pattern.size(), [&] { return normal(rng); }));
+  };
+  p.residualValues = random(s.residualJacobian);
+  p.equalityValues = random(s.equalityJacobian);
+  p.inequalityValues = random(s.inequalityJacobian);
+  return p;
+}
+
+StackedJacobian stackedJacobianOf(const NlpStructure& s) {
+  const std::array<StackedJacobian::Block, 3> blocks = {
+      StackedJacobian::Block{&s.residualJacobian, s.numResiduals},
+      StackedJacobian::Block{&s.equalityJacobian, s.numEqualities},
+      StackedJacobian::Block{&s.inequalityJacobian, s.numInequalities}};
+  return StackedJacobian(blocks, s.numVariables);
+}
+
+/// The Gram pattern and scatter map as SparseGram built them before (every (a, b) pair of every
+/// row, duplicates included, sorted), kept here only to measure against.
+struct LegacyGram {
+  std::vector<int> colStart, rowIndex, pairTarget, diagonal;
+};
+LegacyGram legacyGram(const StackedJacobian& J, std::span<const int> newIndex) {
+  const int n = J.cols();
+  std::vector<int> perm(n);
+  if (newIndex.empty())
+    std::iota(perm.begin(), perm.end(), 0);
+  else
+    perm.assign(newIndex.begin(), newIndex.end());
+  const auto& rs = J.rowStart();
+  const auto& ci = J.colIndex();
+  std::vector<std::pair<int, int>> entries;
+  for (int i = 0; i < n; ++i) entries.emplace_back(i, i);
+  const auto upper = [&](int a, int b) {
+    const int i = perm[ci[a]], j = perm[ci[b]];
+    return i <= j ? std::pair{j, i} : std::pair{i, j};
+  };
+  for (int r = 0; r < J.rows(); ++r)
+    for (int a = rs[r]; a < rs[r + 1]; ++a)
+      for (int b = a; b < rs[r + 1]; ++b) entries.push_back(upper(a, b));
+  std::vector<std::pair<int, int>> unique = entries;
+  std::sort(unique.begin(), unique.end());
+  unique.erase(std::unique(unique.begin(), unique.end()), unique.end());
+  LegacyGram g;
+  g.colStart.assign(n + 1, 0);
+  for (const auto& [col, row] : unique) {
+    g.rowIndex.push_back(row);
+    ++g.colStart[col + 1];
+  }
+  std::partial_sum(g.colStart.begin(), g.colStart.end(), g.colStart.begin());
+  const auto find = [&](std::pair<int, int> e) {
+    const auto first = g.rowIndex.begin() + g.colStart[e.first];
+    const auto last = g.rowIndex.begin() + g.colStart[e.first + 1];
+    return static_cast<int>(std::lower_bound(first, last, e.second) - g.rowIndex.begin());
+  };
+  for (int r = 0; r < J.rows(); ++r)
+    for (int a = rs[r]; a < rs[r + 1]; ++a)
+      for (int b = a; b < rs[r + 1]; ++b) g.pairTarget.push_back(find(upper(a, b)));
+  for (int i = 0; i < n; ++i) g.diagonal.push_back(find({perm[i], perm[i]}));
+  return g;
+}
+
+/// The previous fillReducingOrdering: a natural-order and a permuted legacy Gram, each analysed.
+std::vector<int> legacyFillReducingOrdering(const StackedJacobian& J) {
+  const int n = J.cols();
+  const LegacyGram natural = legacyGram(J, {});
+  SparseLdlt ldlt;
+  ldlt.analyze(n, natural.colStart, natural.rowIndex);
+  const int naturalFill = ldlt.factorNonZeros();
+  using SpMat = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+  const int nnz = static_cast<int>(natural.rowIndex.size());
+  std::vector<double> ones(nnz, 1.0);
+  const Eigen::Map<const SpMat> upper(n, n, nnz, natural.colStart.data(), natural.rowIndex.data(),
+                                      ones.data());
+  const SpMat full = SpMat(upper.selfadjointView<Eigen::Upper>());
+  Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> pinv;
+  Eigen::AMDOrdering<int> amd;
+  amd(full, pinv);
+  std::vector<int> newIndex(n);
+  for (int k = 0; k < n; ++k) newIndex[pinv.indices()[k]] = k;
+  const LegacyGram permuted = legacyGram(J, newIndex);
+  ldlt.analyze(n, permuted.colStart, permuted.rowIndex);
+  if (ldlt.factorNonZeros() < naturalFill) return newIndex;
+  std::iota(newIndex.begin(), newIndex.end(), 0);
+  return newIndex;
+}
+
+bool isIdentity(const std::vector<int>& newIndex) {
+  for (std::size_t i = 0; i < newIndex.size(); ++i)
+    if (newIndex[i] != static_cast<int>(i)) return false;
+  return true;
+}
+
+/// What the solver's Workspace does once per structure: ordering, Gram, symbolic analysis.
+void BM_PFullWorkspacePattern(benchmark::State& state) {
+  const PFullProblem p = pFullProblem();
+  const StackedJacobian J = stackedJacobianOf(p.s);
+  std::vector<int> newIndex;
+  SparseGram gram;
+  SparseLdlt ldlt;
+  for (auto _ : state) {
+    newIndex = fillReducingOrdering(J);
+    gram = SparseGram(J, newIndex);
+    ldlt.analyze(gram.size(), gram.colStart(), gram.rowIndex());
+    benchmark::DoNotOptimize(ldlt.factorNonZeros());
+  }
+  state.counters["rows"] = J.rows();
+  state.counters["gram_nnz"] = gram.nonZeros();
+  state.counters["fill"] = ldlt.factorNonZeros();
+  state.counters["natural_order"] = isIdentity(newIndex);
+}
+BENCHMARK(BM_PFullWorkspacePattern)->Unit(benchmark::kMillisecond);
+
+void BM_PFullWorkspacePatternLegacy(benchmark::State& state) {
+  const PFullProblem p = pFullProblem();
+  const StackedJacobian J = stackedJacobianOf(p.s);
+  std::vector<int> newIndex;
+  LegacyGram gram;
+  SparseLdlt ldlt;
+  for (auto _ : state) {
+    newIndex = legacyFillReducingOrdering(J);
+    gram = legacyGram(J, newIndex);
+    ldlt.analyze(J.cols(), gram.colStart, gram.rowIndex);
+    benchmark::DoNotOptimize(ldlt.factorNonZeros());
+  }
+  state.counters["gram_nnz"] = static_cast<double>(gram.rowIndex.size());
+  state.counters["fill"] = ldlt.factorNonZeros();
+  state.counters["natural_order"] = isIdentity(newIndex);
+}
+BENCHMARK(BM_PFullWorkspacePatternLegacy)->Unit(benchmark::kMillisecond);
+
+/// H = J^T J + 1e-3 I of the P_full-like structure in the order the solver chooses.
+struct PFullNormalMatrix {
+  SparseGram gram;
+  std::vector<double> values;
+  Eigen::SparseMatrix<double, Eigen::ColMajor, int> upper;
+};
+PFullNormalMatrix pFullNormalMatrix() {
+  const PFullProblem p = pFullProblem();
+  StackedJacobian J = stackedJacobianOf(p.s);
+  const std::array<const Eigen::VectorXd*, 3> values = {&p.residualValues, &p.equalityValues,
+                                                        &p.inequalityValues};
+  J.load(values);
+  PFullNormalMatrix h{SparseGram(J, fillReducingOrdering(J)), {}, {}};
+  h.values.resize(h.gram.nonZeros());
+  h.gram.assemble(J, Eigen::VectorXd::Ones(J.rows()), h.values);
+  for (int i = 0; i < h.gram.size(); ++i) h.values[h.gram.diagonalIndex(i)] += 1e-3;
+  h.upper = Eigen::Map<const Eigen::SparseMatrix<double, Eigen::ColMajor, int>>(
+      h.gram.size(), h.gram.size(), h.gram.nonZeros(), h.gram.colStart().data(),
+      h.gram.rowIndex().data(), h.values.data());
+  return h;
+}
+
+void BM_PFullFactorizeSparseLdlt(benchmark::State& state) {
+  const PFullNormalMatrix h = pFullNormalMatrix();
+  SparseLdlt ldlt;
+  ldlt.analyze(h.gram.size(), h.gram.colStart(), h.gram.rowIndex());
+  for (auto _ : state) benchmark::DoNotOptimize(ldlt.factorize(h.values));
+  state.counters["fill"] = ldlt.factorNonZeros();
+}
+BENCHMARK(BM_PFullFactorizeSparseLdlt)->Unit(benchmark::kMicrosecond);
+
+void BM_PFullFactorizeEigenSimplicialLdlt(benchmark::State& state) {
+  const PFullNormalMatrix h = pFullNormalMatrix();
+  Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper, Eigen::NaturalOrdering<int>>
+      ldlt;
+  ldlt.analyzePattern(h.upper);
+  for (auto _ : state) {
+    ldlt.factorize(h.upper);
+    benchmark::DoNotOptimize(ldlt.info());
+  }
+}
+BENCHMARK(BM_PFullFactorizeEigenSimplicialLdlt)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace baustelle

@@ -76,54 +76,154 @@ void StackedJacobian::multiplyTransposed(const Eigen::VectorXd& v, Eigen::Vector
   }
 }
 
+namespace {
+
+/// J's entries by column: for variable v, the J rows holding it (ascending) and
+/// their CSR slots in [start[v], start[v + 1]).
+struct ColumnEntries {
+  std::vector<int> start, row, slot;
+};
+ColumnEntries columnEntriesOf(const StackedJacobian& J) {
+  const auto& rs = J.rowStart();
+  const auto& ci = J.colIndex();
+  ColumnEntries c;
+  c.start.assign(J.cols() + 1, 0);
+  for (const int col : ci) ++c.start[col + 1];
+  std::partial_sum(c.start.begin(), c.start.end(), c.start.begin());
+  c.row.resize(ci.size());
+  c.slot.resize(ci.size());
+  std::vector<int> next(c.start.begin(), c.start.end() - 1);
+  for (int r = 0; r < J.rows(); ++r)
+    for (int a = rs[r]; a < rs[r + 1]; ++a) {
+      const int k = next[ci[a]]++;
+      c.row[k] = r;
+      c.slot[k] = a;
+    }
+  return c;
+}
+
+/// Upper triangle (CSC, rows ascending, every diagonal present) of a symmetric
+/// pattern.
+struct UpperPattern {
+  std::vector<int> colStart, rowIndex;
+};
+
+/// The upper pattern of P (J^T J + I) P^T with perm[i] the position of variable
+/// i, oldIndex its inverse: column j collects the variables sharing a row of J
+/// with variable oldIndex[j] (a marker array drops repeats), then sorts that
+/// short list. O(sum over rows of k^2) without sorting the k^2 pairs.
+UpperPattern gramPatternOf(const StackedJacobian& J, const ColumnEntries& byColumn,
+                           std::span<const int> perm, std::span<const int> oldIndex) {
+  const int n = J.cols();
+  const auto& rs = J.rowStart();
+  const auto& ci = J.colIndex();
+  UpperPattern g;
+  g.colStart.assign(n + 1, 0);
+  std::vector<int> marker(n, -1);
+  for (int j = 0; j < n; ++j) {
+    const int v = oldIndex[j];
+    marker[j] = j;
+    g.rowIndex.push_back(j);
+    for (int e = byColumn.start[v]; e < byColumn.start[v + 1]; ++e) {
+      const int r = byColumn.row[e];
+      for (int q = rs[r]; q < rs[r + 1]; ++q) {
+        const int i = perm[ci[q]];
+        if (i < j && marker[i] != j) {
+          marker[i] = j;
+          g.rowIndex.push_back(i);
+        }
+      }
+    }
+    std::sort(g.rowIndex.begin() + g.colStart[j], g.rowIndex.end());
+    g.colStart[j + 1] = static_cast<int>(g.rowIndex.size());
+  }
+  return g;
+}
+
+/// The upper pattern of P A P^T from the upper pattern of A, newIndex[i] the
+/// position of i: entries bucketed by their new row, then appended to their new
+/// columns row by row, so every column comes out sorted without a sort.
+UpperPattern permutedPattern(const UpperPattern& a, std::span<const int> newIndex) {
+  const int n = static_cast<int>(a.colStart.size()) - 1;
+  const int nnz = static_cast<int>(a.rowIndex.size());
+  std::vector<int> rowStart(n + 1, 0);
+  UpperPattern g;
+  g.colStart.assign(n + 1, 0);
+  for (int j = 0; j < n; ++j)
+    for (int p = a.colStart[j]; p < a.colStart[j + 1]; ++p) {
+      const int r = newIndex[a.rowIndex[p]], c = newIndex[j];
+      ++rowStart[std::min(r, c) + 1];
+      ++g.colStart[std::max(r, c) + 1];
+    }
+  std::partial_sum(rowStart.begin(), rowStart.end(), rowStart.begin());
+  std::partial_sum(g.colStart.begin(), g.colStart.end(), g.colStart.begin());
+  std::vector<int> columnOfRowEntry(nnz);
+  std::vector<int> next(rowStart.begin(), rowStart.end() - 1);
+  for (int j = 0; j < n; ++j)
+    for (int p = a.colStart[j]; p < a.colStart[j + 1]; ++p) {
+      const int r = newIndex[a.rowIndex[p]], c = newIndex[j];
+      columnOfRowEntry[next[std::min(r, c)]++] = std::max(r, c);
+    }
+  g.rowIndex.resize(nnz);
+  next.assign(g.colStart.begin(), g.colStart.end() - 1);
+  for (int r = 0; r < n; ++r)
+    for (int e = rowStart[r]; e < rowStart[r + 1]; ++e) g.rowIndex[next[columnOfRowEntry[e]]++] = r;
+  return g;
+}
+
+std::vector<int> identityOrder(int n) {
+  std::vector<int> order(n);
+  std::iota(order.begin(), order.end(), 0);
+  return order;
+}
+
+}  // namespace
+
 SparseGram::SparseGram(const StackedJacobian& J, std::span<const int> newIndex) : n_(J.cols()) {
-  std::vector<int> perm(n_);
-  if (newIndex.empty())
-    std::iota(perm.begin(), perm.end(), 0);
-  else
-    perm.assign(newIndex.begin(), newIndex.end());
+  std::vector<int> perm =
+      newIndex.empty() ? identityOrder(n_) : std::vector<int>(newIndex.begin(), newIndex.end());
   BAUSTELLE_NLP_ASSERT(static_cast<int>(perm.size()) == n_, "SparseGram: permutation size != n");
   std::vector<int> oldIndex(n_);
   for (int i = 0; i < n_; ++i) oldIndex[perm[i]] = i;
 
-  // (column, row) pairs of the permuted upper triangle: every diagonal plus every pair of
-  // entries sharing a row of J.
+  const ColumnEntries byColumn = columnEntriesOf(J);
+  UpperPattern pattern = gramPatternOf(J, byColumn, perm, oldIndex);
+  colStart_ = std::move(pattern.colStart);
+  rowIndex_ = std::move(pattern.rowIndex);
+
+  // The scatter map, in assemble()'s order: row r of J (k entries) owns k (k +
+  // 1) / 2 slots from pairStart_[r], pair (a <= b) of its entries at a k - a (a
+  // - 1) / 2 + (b - a). Filled column by column: the pair is found from the
+  // column of its later (permuted) variable, whose entries' positions sit in a
+  // scatter array.
   const auto& rs = J.rowStart();
   const auto& ci = J.colIndex();
-  std::vector<std::pair<int, int>> entries;
-  for (int i = 0; i < n_; ++i) entries.emplace_back(i, i);
-  const auto upper = [&](int a, int b) {
-    const int i = perm[ci[a]], j = perm[ci[b]];
-    return i <= j ? std::pair{j, i} : std::pair{i, j};
-  };
-  for (int r = 0; r < J.rows(); ++r)
-    for (int a = rs[r]; a < rs[r + 1]; ++a)
-      for (int b = a; b < rs[r + 1]; ++b) entries.push_back(upper(a, b));
-  std::vector<std::pair<int, int>> unique = entries;
-  std::sort(unique.begin(), unique.end());
-  unique.erase(std::unique(unique.begin(), unique.end()), unique.end());
-
-  colStart_.assign(n_ + 1, 0);
-  rowIndex_.reserve(unique.size());
-  for (const auto& [col, row] : unique) {
-    rowIndex_.push_back(row);
-    ++colStart_[col + 1];
-  }
-  std::partial_sum(colStart_.begin(), colStart_.end(), colStart_.begin());
-  const auto find = [&](std::pair<int, int> e) {
-    const auto first = rowIndex_.begin() + colStart_[e.first];
-    const auto last = rowIndex_.begin() + colStart_[e.first + 1];
-    return static_cast<int>(std::lower_bound(first, last, e.second) - rowIndex_.begin());
-  };
-
   pairStart_.assign(J.rows() + 1, 0);
   for (int r = 0; r < J.rows(); ++r) {
-    for (int a = rs[r]; a < rs[r + 1]; ++a)
-      for (int b = a; b < rs[r + 1]; ++b) pairTarget_.push_back(find(upper(a, b)));
-    pairStart_[r + 1] = static_cast<int>(pairTarget_.size());
+    const int k = rs[r + 1] - rs[r];
+    pairStart_[r + 1] = pairStart_[r] + k * (k + 1) / 2;
+  }
+  pairTarget_.assign(pairStart_.back(), -1);
+  std::vector<int> position(n_, -1);
+  for (int j = 0; j < n_; ++j) {
+    for (int p = colStart_[j]; p < colStart_[j + 1]; ++p) position[rowIndex_[p]] = p;
+    const int v = oldIndex[j];
+    for (int e = byColumn.start[v]; e < byColumn.start[v + 1]; ++e) {
+      const int r = byColumn.row[e];
+      const int k = rs[r + 1] - rs[r];
+      const int a = byColumn.slot[e] - rs[r];
+      for (int q = rs[r]; q < rs[r + 1]; ++q) {
+        const int i = perm[ci[q]];
+        if (i > j) continue;
+        const int b = q - rs[r];
+        const int lo = std::min(a, b), hi = std::max(a, b);
+        pairTarget_[pairStart_[r] + lo * k - lo * (lo - 1) / 2 + (hi - lo)] = position[i];
+      }
+    }
   }
   diagonal_.resize(n_);
-  for (int i = 0; i < n_; ++i) diagonal_[i] = find({perm[i], perm[i]});
+  // Rows of column j are <= j and j is present: the diagonal closes its column.
+  for (int i = 0; i < n_; ++i) diagonal_[i] = colStart_[perm[i] + 1] - 1;
   entryA_.resize(rowIndex_.size());
   entryB_.resize(rowIndex_.size());
   for (int col = 0; col < n_; ++col)
@@ -152,28 +252,30 @@ void SparseGram::assemble(const StackedJacobian& J, const Eigen::VectorXd& w,
 
 std::vector<int> fillReducingOrdering(const StackedJacobian& J) {
   const int n = J.cols();
-  const SparseGram natural(J, {});
+  const std::vector<int> identity = identityOrder(n);
+  const UpperPattern natural = gramPatternOf(J, columnEntriesOf(J), identity, identity);
   SparseLdlt ldlt;
-  ldlt.analyze(n, natural.colStart(), natural.rowIndex());
+  ldlt.analyze(n, natural.colStart, natural.rowIndex);
   const int naturalFill = ldlt.factorNonZeros();
 
   using SpMat = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
-  std::vector<double> ones(natural.nonZeros(), 1.0);
-  const Eigen::Map<const SpMat> upper(n, n, natural.nonZeros(), natural.colStart().data(),
-                                      natural.rowIndex().data(), ones.data());
+  const int nnz = static_cast<int>(natural.rowIndex.size());
+  std::vector<double> ones(nnz, 1.0);
+  const Eigen::Map<const SpMat> upper(n, n, nnz, natural.colStart.data(), natural.rowIndex.data(),
+                                      ones.data());
   const SpMat full = SpMat(upper.selfadjointView<Eigen::Upper>());
   Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> pinv;
   Eigen::AMDOrdering<int> amd;
   amd(full, pinv);
-  // Eigen's orderings return the inverse permutation: pinv maps new positions to old indices.
+  // Eigen's orderings return the inverse permutation: pinv maps new positions
+  // to old indices.
   std::vector<int> newIndex(n);
   for (int k = 0; k < n; ++k) newIndex[pinv.indices()[k]] = k;
 
-  const SparseGram permuted(J, newIndex);
-  ldlt.analyze(n, permuted.colStart(), permuted.rowIndex());
+  const UpperPattern permuted = permutedPattern(natural, newIndex);
+  ldlt.analyze(n, permuted.colStart, permuted.rowIndex);
   if (ldlt.factorNonZeros() < naturalFill) return newIndex;
-  std::iota(newIndex.begin(), newIndex.end(), 0);
-  return newIndex;
+  return identity;
 }
 
 void SparseLdlt::analyze(int n, std::span<const int> colStart, std::span<const int> rowIndex) {

@@ -4,7 +4,12 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
+#include <Eigen/OrderingMethods>
+#include <Eigen/SparseCore>
+#include <algorithm>
 #include <array>
+#include <cmath>
+#include <numeric>
 #include <random>
 
 namespace baustelle {
@@ -143,6 +148,130 @@ TEST(FillReducingOrdering, KeepsArrowStructureSparse) {
   ordered.analyze(n, G1.colStart(), G1.rowIndex());
   EXPECT_EQ(natural.factorNonZeros(), n * (n - 1) / 2);
   EXPECT_LE(ordered.factorNonZeros(), n);
+}
+
+/// The Gram pattern by brute force: a dense boolean J^T J + I in the permuted order, its upper
+/// triangle read column by column.
+struct ReferencePattern {
+  std::vector<int> colStart, rowIndex;
+};
+ReferencePattern referencePattern(const StackedJacobian& J, const std::vector<int>& newIndex) {
+  const int n = J.cols();
+  const auto position = [&](int i) { return newIndex.empty() ? i : newIndex[i]; };
+  std::vector<std::vector<bool>> coupled(n, std::vector<bool>(n, false));
+  for (int i = 0; i < n; ++i) coupled[i][i] = true;
+  for (int r = 0; r < J.rows(); ++r)
+    for (int a = J.rowStart()[r]; a < J.rowStart()[r + 1]; ++a)
+      for (int b = J.rowStart()[r]; b < J.rowStart()[r + 1]; ++b)
+        coupled[position(J.colIndex()[a])][position(J.colIndex()[b])] = true;
+  ReferencePattern p;
+  p.colStart.push_back(0);
+  for (int j = 0; j < n; ++j) {
+    for (int i = 0; i <= j; ++i)
+      if (coupled[i][j]) p.rowIndex.push_back(i);
+    p.colStart.push_back(static_cast<int>(p.rowIndex.size()));
+  }
+  return p;
+}
+
+/// J^T diag(w) J accumulated densely in assemble()'s order (rows ascending, pairs a <= b of a
+/// row's entries in order), so every entry sees the same floating-point sums as the scatter map.
+Eigen::MatrixXd referenceGramInAssemblyOrder(const StackedJacobian& J, const Eigen::VectorXd& w) {
+  Eigen::MatrixXd G = Eigen::MatrixXd::Zero(J.cols(), J.cols());
+  const auto& rs = J.rowStart();
+  const auto& ci = J.colIndex();
+  const auto& v = J.values();
+  for (int r = 0; r < J.rows(); ++r) {
+    if (w[r] == 0.0) continue;
+    for (int a = rs[r]; a < rs[r + 1]; ++a) {
+      const double wa = w[r] * v[a];
+      for (int b = a; b < rs[r + 1]; ++b) {
+        const int i = std::min(ci[a], ci[b]), j = std::max(ci[a], ci[b]);
+        G(i, j) += wa * v[b];
+      }
+    }
+  }
+  return G;
+}
+
+/// fillReducingOrdering as first written: the brute-force pattern, Eigen's AMD on its full
+/// symmetric matrix, natural order unless AMD's factor is strictly smaller.
+std::vector<int> referenceOrdering(const StackedJacobian& J) {
+  const int n = J.cols();
+  const ReferencePattern natural = referencePattern(J, {});
+  SparseLdlt ldlt;
+  ldlt.analyze(n, natural.colStart, natural.rowIndex);
+  const int naturalFill = ldlt.factorNonZeros();
+  using SpMat = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
+  const int nnz = static_cast<int>(natural.rowIndex.size());
+  std::vector<double> ones(nnz, 1.0);
+  const Eigen::Map<const SpMat> upper(n, n, nnz, natural.colStart.data(), natural.rowIndex.data(),
+                                      ones.data());
+  const SpMat full = SpMat(upper.selfadjointView<Eigen::Upper>());
+  Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> pinv;
+  Eigen::AMDOrdering<int> amd;
+  amd(full, pinv);
+  std::vector<int> newIndex(n);
+  for (int k = 0; k < n; ++k) newIndex[pinv.indices()[k]] = k;
+  const ReferencePattern permuted = referencePattern(J, newIndex);
+  ldlt.analyze(n, permuted.colStart, permuted.rowIndex);
+  if (ldlt.factorNonZeros() < naturalFill) return newIndex;
+  std::iota(newIndex.begin(), newIndex.end(), 0);
+  return newIndex;
+}
+
+TEST(SparseGram, PatternAndValuesEqualBruteForceOnRandomPatterns) {
+  std::mt19937_64 rng(11);
+  std::normal_distribution<double> normal;
+  for (int trial = 0; trial < 40; ++trial) {
+    const int n = 5 + trial * 3;
+    const int perRow = 1 + trial % 9;
+    // Trial parity alternates a random pattern with a banded one (rows inside a window).
+    const bool banded = trial % 2 == 1;
+    JacobianPattern p1, p2;
+    const int rows1 = 2 * n, rows2 = n / 2 + 1;
+    for (JacobianPattern* p : {&p1, &p2})
+      for (int r = 0; r < (p == &p1 ? rows1 : rows2); ++r) {
+        if (r % 7 == 3) continue;  // empty rows
+        const int first = std::uniform_int_distribution<int>(0, n - 1)(rng);
+        for (int k = 0; k < perRow; ++k) {
+          const int col = banded ? std::min(n - 1, first + k % 4)
+                                 : std::uniform_int_distribution<int>(0, n - 1)(rng);
+          p->add(r, col);  // repeats within a row are duplicates, summed
+        }
+      }
+    const Eigen::VectorXd v1 = Eigen::VectorXd::NullaryExpr(p1.size(), [&] { return normal(rng); });
+    const Eigen::VectorXd v2 = Eigen::VectorXd::NullaryExpr(p2.size(), [&] { return normal(rng); });
+    const std::array<StackedJacobian::Block, 2> blocks = {StackedJacobian::Block{&p1, rows1},
+                                                          StackedJacobian::Block{&p2, rows2}};
+    StackedJacobian J(blocks, n);
+    const std::array<const Eigen::VectorXd*, 2> values = {&v1, &v2};
+    J.load(values);
+    Eigen::VectorXd w = Eigen::VectorXd::NullaryExpr(J.rows(), [&] { return 0.5 + normal(rng); });
+    w.tail(rows2 / 2).setZero();
+
+    const std::vector<int> order = fillReducingOrdering(J);
+    EXPECT_EQ(order, referenceOrdering(J)) << "trial " << trial;
+    std::vector<int> shuffled = order;
+    std::shuffle(shuffled.begin(), shuffled.end(), rng);
+    const Eigen::MatrixXd expected = referenceGramInAssemblyOrder(J, w);
+    for (const std::vector<int>& newIndex : {std::vector<int>{}, order, shuffled}) {
+      const SparseGram G(J, newIndex);
+      const ReferencePattern reference = referencePattern(J, newIndex);
+      ASSERT_EQ(G.colStart(), reference.colStart) << "trial " << trial;
+      ASSERT_EQ(G.rowIndex(), reference.rowIndex) << "trial " << trial;
+      std::vector<double> g(G.nonZeros());
+      G.assemble(J, w, g);
+      for (int k = 0; k < G.nonZeros(); ++k) {
+        const int a = G.entryVariableA(k), b = G.entryVariableB(k);
+        EXPECT_EQ(g[k], expected(std::min(a, b), std::max(a, b))) << "trial " << trial;
+      }
+      for (int i = 0; i < n; ++i) {
+        EXPECT_EQ(G.entryVariableA(G.diagonalIndex(i)), i);
+        EXPECT_EQ(G.entryVariableB(G.diagonalIndex(i)), i);
+      }
+    }
+  }
 }
 
 }  // namespace

@@ -10,7 +10,7 @@
 // construction) and the numeric factorisation of its normal matrix.
 //
 // Run: bin/optim_bench   (PathSpeedup reports ipopt_s / ours_s as "ratio")
-//      bin/optim_bench --benchmark_filter=PFull
+//      bin/optim_bench --benchmark_filter=PFull   (kernel: 1 sparse, 2 banded, 0 automatic)
 #include <benchmark/benchmark.h>
 
 #include <Eigen/OrderingMethods>
@@ -429,14 +429,33 @@ PFullNormalMatrix pFullNormalMatrix() {
   return h;
 }
 
-void BM_PFullFactorizeSparseLdlt(benchmark::State& state) {
+/// Our LDL^T with the kernel given by state.range(0) (an LdltKernel); range(1) = 1 adds a solve.
+void BM_PFullFactorizeOurLdlt(benchmark::State& state) {
   const PFullNormalMatrix h = pFullNormalMatrix();
   SparseLdlt ldlt;
-  ldlt.analyze(h.gram.size(), h.gram.colStart(), h.gram.rowIndex());
-  for (auto _ : state) benchmark::DoNotOptimize(ldlt.factorize(h.values));
+  ldlt.analyze(h.gram.size(), h.gram.colStart(), h.gram.rowIndex(),
+               static_cast<LdltKernel>(state.range(0)));
+  const bool withSolve = state.range(1) == 1;
+  const Eigen::VectorXd b = Eigen::VectorXd::Ones(h.gram.size());
+  Eigen::VectorXd x(h.gram.size());
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(ldlt.factorize(h.values));
+    if (withSolve) {
+      x = b;
+      ldlt.solveInPlace(x);
+      benchmark::DoNotOptimize(x.data());
+    }
+  }
   state.counters["fill"] = ldlt.factorNonZeros();
+  state.counters["bandwidth"] = ldlt.bandwidth();
+  state.counters["banded"] = ldlt.isBanded();
 }
-BENCHMARK(BM_PFullFactorizeSparseLdlt)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PFullFactorizeOurLdlt)
+    ->ArgNames({"kernel", "solve"})
+    ->ArgsProduct({{static_cast<int>(LdltKernel::kSparse), static_cast<int>(LdltKernel::kBanded),
+                    static_cast<int>(LdltKernel::kAutomatic)},
+                   {0, 1}})
+    ->Unit(benchmark::kMicrosecond);
 
 void BM_PFullFactorizeEigenSimplicialLdlt(benchmark::State& state) {
   const PFullNormalMatrix h = pFullNormalMatrix();

@@ -6,6 +6,7 @@
 #include <Eigen/SparseCore>
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
 #include <numeric>
 #include <tuple>
 
@@ -78,8 +79,8 @@ void StackedJacobian::multiplyTransposed(const Eigen::VectorXd& v, Eigen::Vector
 
 namespace {
 
-/// J's entries by column: for variable v, the J rows holding it (ascending) and
-/// their CSR slots in [start[v], start[v + 1]).
+/// J's entries by column: for variable v, the J rows holding it (ascending) and their CSR slots in
+/// [start[v], start[v + 1]).
 struct ColumnEntries {
   std::vector<int> start, row, slot;
 };
@@ -102,16 +103,15 @@ ColumnEntries columnEntriesOf(const StackedJacobian& J) {
   return c;
 }
 
-/// Upper triangle (CSC, rows ascending, every diagonal present) of a symmetric
-/// pattern.
+/// Upper triangle (CSC, rows ascending, every diagonal present) of a symmetric pattern.
 struct UpperPattern {
   std::vector<int> colStart, rowIndex;
 };
 
-/// The upper pattern of P (J^T J + I) P^T with perm[i] the position of variable
-/// i, oldIndex its inverse: column j collects the variables sharing a row of J
-/// with variable oldIndex[j] (a marker array drops repeats), then sorts that
-/// short list. O(sum over rows of k^2) without sorting the k^2 pairs.
+/// The upper pattern of P (J^T J + I) P^T with perm[i] the position of variable i, oldIndex its
+/// inverse: column j collects the variables sharing a row of J with variable oldIndex[j] (a marker
+/// array drops repeats), then sorts that short list. O(sum over rows of k^2) without sorting the
+/// k^2 pairs.
 UpperPattern gramPatternOf(const StackedJacobian& J, const ColumnEntries& byColumn,
                            std::span<const int> perm, std::span<const int> oldIndex) {
   const int n = J.cols();
@@ -140,9 +140,9 @@ UpperPattern gramPatternOf(const StackedJacobian& J, const ColumnEntries& byColu
   return g;
 }
 
-/// The upper pattern of P A P^T from the upper pattern of A, newIndex[i] the
-/// position of i: entries bucketed by their new row, then appended to their new
-/// columns row by row, so every column comes out sorted without a sort.
+/// The upper pattern of P A P^T from the upper pattern of A, newIndex[i] the position of i: entries
+/// bucketed by their new row, then appended to their new columns row by row, so every column comes
+/// out sorted without a sort.
 UpperPattern permutedPattern(const UpperPattern& a, std::span<const int> newIndex) {
   const int n = static_cast<int>(a.colStart.size()) - 1;
   const int nnz = static_cast<int>(a.rowIndex.size());
@@ -191,11 +191,10 @@ SparseGram::SparseGram(const StackedJacobian& J, std::span<const int> newIndex) 
   colStart_ = std::move(pattern.colStart);
   rowIndex_ = std::move(pattern.rowIndex);
 
-  // The scatter map, in assemble()'s order: row r of J (k entries) owns k (k +
-  // 1) / 2 slots from pairStart_[r], pair (a <= b) of its entries at a k - a (a
-  // - 1) / 2 + (b - a). Filled column by column: the pair is found from the
-  // column of its later (permuted) variable, whose entries' positions sit in a
-  // scatter array.
+  // The scatter map, in assemble()'s order: row r of J (k entries) owns k (k + 1) / 2 slots from
+  // pairStart_[r], pair (a <= b) of its entries at a k - a (a - 1) / 2 + (b - a). Filled column by
+  // column: the pair is found from the column of its later (permuted) variable, whose entries'
+  // positions sit in a scatter array.
   const auto& rs = J.rowStart();
   const auto& ci = J.colIndex();
   pairStart_.assign(J.rows() + 1, 0);
@@ -255,7 +254,7 @@ std::vector<int> fillReducingOrdering(const StackedJacobian& J) {
   const std::vector<int> identity = identityOrder(n);
   const UpperPattern natural = gramPatternOf(J, columnEntriesOf(J), identity, identity);
   SparseLdlt ldlt;
-  ldlt.analyze(n, natural.colStart, natural.rowIndex);
+  ldlt.analyze(n, natural.colStart, natural.rowIndex, LdltKernel::kSparse);
   const int naturalFill = ldlt.factorNonZeros();
 
   using SpMat = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
@@ -263,22 +262,24 @@ std::vector<int> fillReducingOrdering(const StackedJacobian& J) {
   std::vector<double> ones(nnz, 1.0);
   const Eigen::Map<const SpMat> upper(n, n, nnz, natural.colStart.data(), natural.rowIndex.data(),
                                       ones.data());
-  const SpMat full = SpMat(upper.selfadjointView<Eigen::Upper>());
+  // The self-adjoint overload expands the upper triangle once; AMD of a plain matrix would
+  // expand it and then add its transpose again (A^T + A). Both hand AMD the same sorted full
+  // pattern, so the ordering is the one of the plain overload.
   Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> pinv;
   Eigen::AMDOrdering<int> amd;
-  amd(full, pinv);
-  // Eigen's orderings return the inverse permutation: pinv maps new positions
-  // to old indices.
+  amd(upper.selfadjointView<Eigen::Upper>(), pinv);
+  // Eigen's orderings return the inverse permutation: pinv maps new positions to old indices.
   std::vector<int> newIndex(n);
   for (int k = 0; k < n; ++k) newIndex[pinv.indices()[k]] = k;
 
   const UpperPattern permuted = permutedPattern(natural, newIndex);
-  ldlt.analyze(n, permuted.colStart, permuted.rowIndex);
+  ldlt.analyze(n, permuted.colStart, permuted.rowIndex, LdltKernel::kSparse);
   if (ldlt.factorNonZeros() < naturalFill) return newIndex;
   return identity;
 }
 
-void SparseLdlt::analyze(int n, std::span<const int> colStart, std::span<const int> rowIndex) {
+void SparseLdlt::analyze(int n, std::span<const int> colStart, std::span<const int> rowIndex,
+                         LdltKernel kernel) {
   n_ = n;
   colStart_.assign(colStart.begin(), colStart.end());
   rowIndex_.assign(rowIndex.begin(), rowIndex.end());
@@ -288,9 +289,13 @@ void SparseLdlt::analyze(int n, std::span<const int> colStart, std::span<const i
   pattern_.assign(n, 0);
   y_.assign(n, 0.0);
   d_.assign(n, 0.0);
+  bool upperOnly = true;
+  bandwidth_ = 0;
   for (int k = 0; k < n; ++k) {
     flag_[k] = k;
     for (int p = colStart_[k]; p < colStart_[k + 1]; ++p) {
+      upperOnly = upperOnly && rowIndex_[p] <= k;
+      bandwidth_ = std::max(bandwidth_, k - rowIndex_[p]);
       // Walk from i up the elimination tree until a node already visited for row k.
       for (int i = rowIndex_[p]; i < k && flag_[i] != k; i = parent_[i]) {
         if (parent_[i] == -1) parent_[i] = k;
@@ -301,11 +306,50 @@ void SparseLdlt::analyze(int n, std::span<const int> colStart, std::span<const i
   }
   lp_.assign(n + 1, 0);
   for (int k = 0; k < n; ++k) lp_[k + 1] = lp_[k] + lnz_[k];
-  li_.assign(lp_[n], 0);
-  lx_.assign(lp_[n], 0.0);
+
+  const std::int64_t bandSize = static_cast<std::int64_t>(n) * (bandwidth_ + 1);
+  const std::int64_t sparseSize = static_cast<std::int64_t>(lp_[n]) + n;
+  banded_ = upperOnly && (kernel == LdltKernel::kBanded ||
+                          (kernel == LdltKernel::kAutomatic && 2 * bandSize <= 3 * sparseSize));
+  if (banded_) {
+    const int w = bandwidth_ + 1;
+    bandSlot_.resize(rowIndex_.size());
+    // Entry (i, k), i <= k, is L's position (k, i): column i, offset k - i.
+    for (int k = 0; k < n; ++k)
+      for (int p = colStart_[k]; p < colStart_[k + 1]; ++p)
+        bandSlot_[p] = rowIndex_[p] * w + (k - rowIndex_[p]);
+    band_.assign(bandSize, 0.0);
+    column_.assign(w, 0.0);
+    li_.clear();
+    lx_.clear();
+  } else {
+    bandSlot_.clear();
+    band_.clear();
+    column_.clear();
+    li_.assign(lp_[n], 0);
+    lx_.assign(lp_[n], 0.0);
+  }
 }
 
 bool SparseLdlt::factorize(std::span<const double> values) {
+  return banded_ ? factorizeBanded(values) : factorizeSparse(values);
+}
+
+void SparseLdlt::solveInPlace(Eigen::VectorXd& b) const {
+  if (banded_)
+    solveBanded(b);
+  else
+    solveSparse(b);
+}
+
+namespace {
+// Relative pivot test: cancellation below 1e-13 of the diagonal means "not positive definite".
+bool acceptablePivot(double dk, double diagonalOfA) {
+  return dk > 1e-13 * std::abs(diagonalOfA) && std::isfinite(dk);
+}
+}  // namespace
+
+bool SparseLdlt::factorizeSparse(std::span<const double> values) {
   const int n = n_;
   for (int k = 0; k < n; ++k) {
     // Row k of L: scatter column k of A into y, find the pattern via the elimination tree.
@@ -339,14 +383,43 @@ bool SparseLdlt::factorize(std::span<const double> values) {
       lx_[p2] = lki;
       ++lnz_[i];
     }
-    // Relative pivot test: cancellation below 1e-13 of the diagonal means "not positive definite".
-    if (!(dk > 1e-13 * std::abs(diagonalOfA)) || !std::isfinite(dk)) return false;
+    if (!acceptablePivot(dk, diagonalOfA)) return false;
     d_[k] = dk;
   }
   return true;
 }
 
-void SparseLdlt::solveInPlace(Eigen::VectorXd& b) const {
+// Right-looking: column k's pivot and multipliers are final when step k starts; step k then
+// subtracts d_k l_k l_k^T from the (at most b x b) triangle below and right of it, one contiguous
+// axpy per column.
+bool SparseLdlt::factorizeBanded(std::span<const double> values) {
+  const int n = n_, b = bandwidth_, w = b + 1;
+  std::fill(band_.begin(), band_.end(), 0.0);
+  for (std::size_t p = 0; p < bandSlot_.size(); ++p) band_[bandSlot_[p]] += values[p];
+  double* band = band_.data();
+  for (int k = 0; k < n; ++k) y_[k] = band[static_cast<std::size_t>(k) * w];  // diagonal of A
+  double* u = column_.data();
+  for (int k = 0; k < n; ++k) {
+    double* lk = band + static_cast<std::size_t>(k) * w;
+    const double dk = lk[0];
+    if (!acceptablePivot(dk, y_[k])) return false;
+    d_[k] = dk;
+    const int m = std::min(b, n - 1 - k);
+    for (int i = 1; i <= m; ++i) {
+      u[i] = lk[i];
+      lk[i] = u[i] / dk;
+    }
+    for (int j = 1; j <= m; ++j) {
+      // Column k + j, rows k + j..k + m, sits at offsets 0..m - j.
+      double* cj = band + static_cast<std::size_t>(k + j) * w - j;
+      const double t = u[j];
+      for (int i = j; i <= m; ++i) cj[i] -= t * lk[i];
+    }
+  }
+  return true;
+}
+
+void SparseLdlt::solveSparse(Eigen::VectorXd& b) const {
   const int n = n_;
   for (int j = 0; j < n; ++j) {
     const double bj = b[j];
@@ -357,6 +430,25 @@ void SparseLdlt::solveInPlace(Eigen::VectorXd& b) const {
     double bj = b[j];
     for (int p = lp_[j]; p < lp_[j + 1]; ++p) bj -= lx_[p] * b[li_[p]];
     b[j] = bj;
+  }
+}
+
+void SparseLdlt::solveBanded(Eigen::VectorXd& b) const {
+  const int n = n_, w = bandwidth_ + 1;
+  double* x = b.data();
+  for (int j = 0; j < n; ++j) {
+    const double* lj = band_.data() + static_cast<std::size_t>(j) * w;
+    const int m = std::min(bandwidth_, n - 1 - j);
+    const double xj = x[j];
+    for (int i = 1; i <= m; ++i) x[j + i] -= lj[i] * xj;
+  }
+  for (int j = 0; j < n; ++j) x[j] /= d_[j];
+  for (int j = n - 1; j >= 0; --j) {
+    const double* lj = band_.data() + static_cast<std::size_t>(j) * w;
+    const int m = std::min(bandwidth_, n - 1 - j);
+    double xj = x[j];
+    for (int i = 1; i <= m; ++i) xj -= lj[i] * x[j + i];
+    x[j] = xj;
   }
 }
 

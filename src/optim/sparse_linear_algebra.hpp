@@ -1,10 +1,11 @@
 #pragma once
-// Fixed-pattern sparse linear algebra behind the NLP solvers: the stacked Jacobian in CSR form,
-// the Gram matrix J^T W J with a pattern and scatter map computed once, and an up-looking sparse
-// LDL^T (the algorithm of T. A. Davis, "Algorithm 849: A concise sparse Cholesky factorization
-// package", ACM TOMS 31(4), 2005). Everything is analysed once in the constructor / analyze();
-// the numeric functions never allocate, which Eigen::SimplicialLDLT::factorize does not promise
-// (it builds a temporary matrix on every call).
+// Fixed-pattern sparse linear algebra behind the NLP solvers: the stacked Jacobian in CSR form, the
+// Gram matrix J^T W J with a pattern and scatter map computed once, and an up-looking sparse LDL^T
+// (the algorithm of T. A. Davis, "Algorithm 849: A concise sparse Cholesky factorization package",
+// ACM TOMS 31(4), 2005), with a dense banded kernel for patterns whose band is about as small as
+// the sparse fill (KOMO's time-banded problems). Everything is analysed once in the constructor /
+// analyze(); the numeric functions never allocate, which Eigen::SimplicialLDLT::factorize does not
+// promise (it builds a temporary matrix on every call).
 
 #include <Eigen/Core>
 #include <span>
@@ -83,24 +84,52 @@ class SparseGram {
 /// Returns newIndex (see SparseGram).
 std::vector<int> fillReducingOrdering(const StackedJacobian& J);
 
+/// Which numeric kernel SparseLdlt uses.
+enum class LdltKernel {
+  /// Banded when the band storage n (b + 1) is at most 1.5 x the nonzeros of L (diagonal
+  /// included), b the half-bandwidth of the pattern; sparse otherwise.
+  kAutomatic,
+  /// Always the up-looking sparse LDL^T.
+  kSparse,
+  /// Always the dense banded LDL^T (n (b + 1) doubles, about n b^2 / 2 multiply-adds).
+  kBanded,
+};
+
 /// Sparse LDL^T of a symmetric positive definite matrix given by its upper triangle (CSC).
 class SparseLdlt {
  public:
-  /// Symbolic analysis of the pattern (elimination tree, column counts of L).
-  void analyze(int n, std::span<const int> colStart, std::span<const int> rowIndex);
-  /// Numeric factorisation of values in the analysed pattern. False when a pivot is not
-  /// positive (relative to the diagonal), i.e. the matrix is not numerically positive definite.
+  /// Symbolic analysis of the pattern (elimination tree, column counts of L, bandwidth) and the
+  /// choice of the numeric kernel.
+  void analyze(int n, std::span<const int> colStart, std::span<const int> rowIndex,
+               LdltKernel kernel = LdltKernel::kAutomatic);
+  /// Numeric factorisation of values in the analysed pattern. False when a pivot is not greater
+  /// than 1e-13 times the diagonal entry of A or not finite, i.e. the matrix is not numerically
+  /// positive definite (the same test in both kernels).
   bool factorize(std::span<const double> values);
   /// b <- A^{-1} b.
   void solveInPlace(Eigen::VectorXd& b) const;
-  /// Nonzeros of L below the diagonal.
+  /// Nonzeros of L below the diagonal (of the sparse factor, whichever kernel runs).
   int factorNonZeros() const { return lp_.empty() ? 0 : lp_.back(); }
+  /// True when factorize() uses the dense banded kernel.
+  bool isBanded() const { return banded_; }
+  /// Half-bandwidth b of the analysed pattern: max over entries (i, k) of k - i.
+  int bandwidth() const { return bandwidth_; }
 
  private:
+  bool factorizeSparse(std::span<const double> values);
+  bool factorizeBanded(std::span<const double> values);
+  void solveSparse(Eigen::VectorXd& b) const;
+  void solveBanded(Eigen::VectorXd& b) const;
+
   int n_ = 0;
   std::vector<int> colStart_, rowIndex_;
   std::vector<int> parent_, lnz_, lp_, li_, flag_, pattern_;
   std::vector<double> lx_, d_, y_;
+  // Banded kernel: column k of L (unit diagonal slot, then rows k+1..k+b) at band_[k (b + 1)].
+  bool banded_ = false;
+  int bandwidth_ = 0;
+  std::vector<int> bandSlot_;  ///< band_ slot of every value entry
+  std::vector<double> band_, column_;
 };
 
 }  // namespace baustelle

@@ -274,5 +274,105 @@ TEST(SparseGram, PatternAndValuesEqualBruteForceOnRandomPatterns) {
   }
 }
 
+/// H = J^T J + delta I for a random banded J (rows couple `width` consecutive variables), in
+/// natural order.
+struct BandedSystem {
+  SparseGram gram;
+  std::vector<double> values;
+};
+BandedSystem randomBandedSystem(int n, int width, double delta, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal;
+  JacobianPattern p;
+  const int rows = 2 * n;
+  for (int r = 0; r < rows; ++r) {
+    const int first = std::uniform_int_distribution<int>(0, std::max(0, n - width))(rng);
+    for (int k = 0; k < width && first + k < n; ++k)
+      if (k == 0 || rng() % 3 != 0) p.add(r, first + k);
+  }
+  const Eigen::VectorXd v = Eigen::VectorXd::NullaryExpr(p.size(), [&] { return normal(rng); });
+  const std::array<StackedJacobian::Block, 1> blocks = {StackedJacobian::Block{&p, rows}};
+  StackedJacobian J(blocks, n);
+  const std::array<const Eigen::VectorXd*, 1> values = {&v};
+  J.load(values);
+  BandedSystem s{SparseGram(J, {}), {}};
+  s.values.resize(s.gram.nonZeros());
+  s.gram.assemble(J, Eigen::VectorXd::Ones(rows), s.values);
+  for (int i = 0; i < n; ++i) s.values[s.gram.diagonalIndex(i)] += delta;
+  return s;
+}
+
+Eigen::VectorXd solveWith(const BandedSystem& s, LdltKernel kernel, const Eigen::VectorXd& rhs) {
+  SparseLdlt ldlt;
+  ldlt.analyze(s.gram.size(), s.gram.colStart(), s.gram.rowIndex(), kernel);
+  EXPECT_EQ(ldlt.isBanded(), kernel == LdltKernel::kBanded);
+  EXPECT_TRUE(ldlt.factorize(s.values));
+  Eigen::VectorXd x = rhs;
+  ldlt.solveInPlace(x);
+  return x;
+}
+
+TEST(SparseLdlt, BandedKernelMatchesSparseKernelAndDenseLdlt) {
+  for (const auto& [n, width] : {std::pair{1, 1}, {2, 2}, {17, 1}, {60, 5}, {200, 9}, {300, 30}}) {
+    const BandedSystem s = randomBandedSystem(n, width, 1e-3, 100 + n);
+    const Eigen::VectorXd rhs = Eigen::VectorXd::LinSpaced(n, -2.0, 5.0);
+    const Eigen::VectorXd sparse = solveWith(s, LdltKernel::kSparse, rhs);
+    const Eigen::VectorXd banded = solveWith(s, LdltKernel::kBanded, rhs);
+    const Eigen::VectorXd dense = denseOf(s.gram, s.values).ldlt().solve(rhs);
+    EXPECT_LE((banded - sparse).norm(), 1e-10 * sparse.norm()) << n << " " << width;
+    EXPECT_LE((banded - dense).norm(), 1e-10 * dense.norm()) << n << " " << width;
+    EXPECT_LE((sparse - dense).norm(), 1e-10 * dense.norm()) << n << " " << width;
+
+    SparseLdlt automatic;
+    automatic.analyze(n, s.gram.colStart(), s.gram.rowIndex());
+    EXPECT_LE(automatic.bandwidth(), width - 1);
+    EXPECT_TRUE(automatic.isBanded()) << "a banded pattern fills its band: " << n << " " << width;
+  }
+}
+
+TEST(SparseLdlt, BandedKernelRejectsIndefiniteAndNonFiniteMatrices) {
+  const int n = 80;
+  const BandedSystem s = randomBandedSystem(n, 6, 1e-3, 5);
+  for (const LdltKernel kernel : {LdltKernel::kSparse, LdltKernel::kBanded}) {
+    SparseLdlt ldlt;
+    ldlt.analyze(n, s.gram.colStart(), s.gram.rowIndex(), kernel);
+    std::vector<double> g = s.values;
+    ASSERT_TRUE(ldlt.factorize(g));
+    g[s.gram.diagonalIndex(40)] = -1.0;
+    EXPECT_FALSE(ldlt.factorize(g));
+    g = s.values;
+    // Subtracting its exact pivot (the Schur complement of the leading block) from H(40, 40)
+    // makes the leading 41 x 41 block singular: the pivot cancels to rounding level, far below
+    // 1e-13 of the diagonal.
+    const Eigen::MatrixXd H = denseOf(s.gram, s.values);
+    const Eigen::VectorXd h = H.col(40).head(40);
+    g[s.gram.diagonalIndex(40)] -= H(40, 40) - h.dot(H.topLeftCorner(40, 40).ldlt().solve(h));
+    EXPECT_FALSE(ldlt.factorize(g));
+    g = s.values;
+    g[s.gram.diagonalIndex(7)] = std::nan("");
+    EXPECT_FALSE(ldlt.factorize(g));
+    g = s.values;
+    ASSERT_TRUE(ldlt.factorize(g));  // recovers after a failure
+  }
+}
+
+// The arrow structure in AMD order (the grasp variables last) has a small fill but a large band:
+// the automatic choice stays sparse.
+TEST(SparseLdlt, ArrowPatternKeepsSparseKernel) {
+  const int n = 200;
+  JacobianPattern p;
+  for (int i = 1; i < n; ++i) {
+    p.add(i - 1, 0);
+    p.add(i - 1, i);
+  }
+  const std::array<StackedJacobian::Block, 1> blocks = {StackedJacobian::Block{&p, n - 1}};
+  const StackedJacobian J(blocks, n);
+  const SparseGram G(J, fillReducingOrdering(J));
+  SparseLdlt ldlt;
+  ldlt.analyze(n, G.colStart(), G.rowIndex());
+  EXPECT_FALSE(ldlt.isBanded());
+  EXPECT_EQ(ldlt.bandwidth(), n - 1);
+}
+
 }  // namespace
 }  // namespace baustelle

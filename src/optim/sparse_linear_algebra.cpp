@@ -409,12 +409,20 @@ bool SparseLdlt::factorizeBanded(std::span<const double> values) {
       u[i] = lk[i];
       lk[i] = u[i] / dk;
     }
-    for (int j = 1; j <= m; ++j) {
-      // Column k + j, rows k + j..k + m, sits at offsets 0..m - j.
-      double* cj = band + static_cast<std::size_t>(k + j) * w - j;
-      const double t = u[j];
-      for (int i = j; i <= m; ++i) cj[i] -= t * lk[i];
+    // Column k + j, rows k + j..k + m, sits at offsets 0..m - j. Two columns a pass share the
+    // loads of l_k.
+    int j = 1;
+    for (; j + 1 <= m; j += 2) {
+      double* c0 = band + static_cast<std::size_t>(k + j) * w - j;
+      double* c1 = band + static_cast<std::size_t>(k + j + 1) * w - (j + 1);
+      const double t0 = u[j], t1 = u[j + 1];
+      c0[j] -= t0 * lk[j];
+      for (int i = j + 1; i <= m; ++i) {
+        c0[i] -= t0 * lk[i];
+        c1[i] -= t1 * lk[i];
+      }
     }
+    if (j <= m) band[static_cast<std::size_t>(k + j) * w] -= u[j] * lk[j];
   }
   return true;
 }

@@ -89,6 +89,16 @@ class CollisionScene {
 
   /// The tree, for diagnostics and tests.
   const AabbTree& tree() const { return tree_; }
+  /// Broadphase only: calls visit(id) for every enabled static object whose world box overlaps
+  /// box grown by margin (not the ground). stack is the caller's scratch (no allocation once
+  /// grown). For checkers that run their own narrow phase.
+  template <class Visit>
+  void overlapping(const Aabb& box, double margin, std::vector<int>& stack, Visit&& visit) const {
+    tree_.query(box, margin, stack, [&](int slot) {
+      const Entry& e = entries_[slot];
+      if (e.enabled) visit(e.object.id);
+    });
+  }
 
  private:
   friend struct CollisionQueryAccess;

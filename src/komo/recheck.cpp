@@ -25,6 +25,7 @@ struct PartTrack {
   int part = -1;
   int crane = -1, mobile = -1;                          // grasp indices into solution.grasps
   int pick = -1, lift = -1, handover = -1, place = -1;  // slices
+  std::array<std::string, 3> names;                     // at rest, held by crane, by mobile
 };
 
 class Checker {
@@ -34,7 +35,12 @@ class Checker {
         sol_(sol),
         o_(o),
         data_{RobotData(scene.model(kCrane)), RobotData(scene.model(kMobile))} {
-    for (int r = 0; r < kNumRobots; ++r) data_[r].X_WB = scene.robots[r].X_WB;
+    for (int r = 0; r < kNumRobots; ++r) {
+      data_[r].X_WB = scene.robots[r].X_WB;
+      const RobotModel& m = scene.model(r);
+      for (const CollisionBody& b : m.bodies)
+        body_names_[r].push_back(fmt::format("{} {}", robotName(r), b.name));
+    }
     ground_.shape = Box{Vec3(2000.0, 2000.0, 20.0)};
     ground_.X_WS = Pose::Identity();
     ground_.X_WS.translation() = Vec3(0, 0, -10.0);
@@ -91,9 +97,12 @@ class Checker {
   PartTrack& track(int part) {
     for (PartTrack& t : tracks_)
       if (t.part == part) return t;
-    tracks_.push_back(PartTrack{});
-    tracks_.back().part = part;
-    return tracks_.back();
+    PartTrack& t = tracks_.emplace_back();
+    t.part = part;
+    const std::string& id = scene_.design->parts[part].id;
+    t.names = {id, fmt::format("{} (held by the {})", id, robotName(kCrane)),
+               fmt::format("{} (held by the {})", id, robotName(kMobile))};
+    return t;
   }
 
   void fail(const std::string& message) {
@@ -221,58 +230,49 @@ class Checker {
       forward(r, q);
     }
     // Moving things: robot bodies and held parts; static things: parts at rest, scene statics.
-    struct Thing {
-      const Shape* shape;
-      Pose X;
-      Aabb box;
-      int robot;  // robot it belongs to / is held by (-1: static)
-      bool ground_contact;
-      std::string name;
-      bool tool = false;  // the robot's tool body
-    };
-    std::vector<Thing> moving, resting;
+    moving_.clear();
+    resting_.clear();
     for (int r = 0; r < kNumRobots; ++r) {
       if (!present(r)) continue;
       const RobotModel& m = scene_.model(r);
       for (const int b : scene_.robots[r].moving_bodies)
-        moving.push_back({&m.bodies[b].shape, data_[r].X_WS[b],
-                          boundingBox(m.bodies[b].shape, data_[r].X_WS[b]), r,
-                          scene_.robots[r].ground_contact[b] != 0,
-                          fmt::format("{} {}", robotName(r), m.bodies[b].name),
-                          scene_.robots[r].is_tool_body[b] != 0});
+        moving_.push_back({&m.bodies[b].shape, data_[r].X_WS[b],
+                           boundingBox(m.bodies[b].shape, data_[r].X_WS[b]), r,
+                           scene_.robots[r].ground_contact[b] != 0, &body_names_[r][b],
+                           scene_.robots[r].is_tool_body[b] != 0});
     }
-    std::vector<int> held_index;
     for (const PartTrack& p : tracks_) {
       int holder = -1;
       const Pose X = partPose(p, t, holder);
-      const std::string& id = scene_.design->parts[p.part].id;
-      if (holder >= 0) {
-        held_index.push_back(static_cast<int>(moving.size()));
-        moving.push_back({&scene_.part_shape[p.part], X, boundingBox(scene_.part_shape[p.part], X),
-                          -1 - holder, false,
-                          fmt::format("{} (held by the {})", id, robotName(holder))});
-      } else {
-        resting.push_back({&scene_.part_shape[p.part], X, boundingBox(scene_.part_shape[p.part], X),
-                           -1, false, id});
-      }
+      const Aabb box = boundingBox(scene_.part_shape[p.part], X);
+      if (holder >= 0)
+        moving_.push_back(
+            {&scene_.part_shape[p.part], X, box, -1 - holder, false, &p.names[1 + holder]});
+      else
+        resting_.push_back({&scene_.part_shape[p.part], X, box, -1, false, &p.names[0]});
     }
-    for (std::size_t i = 0; i < moving.size(); ++i) {
-      const Thing& a = moving[i];
-      for (const StaticObject& so : scene_.statics)
+    for (std::size_t i = 0; i < moving_.size(); ++i) {
+      const Thing& a = moving_[i];
+      // The scene statics within kBroadphase of a's box, from the scene's AABB tree; the others
+      // are farther than that, which caps the clearance (a lower bound stays one).
+      scene_.collision.overlapping(a.box, kBroadphase, stack_, [&](int id) {
+        const StaticObject& so = scene_.statics[id];
         if (so.robot < 0 || so.robot != a.robot)
-          pair(*a.shape, a.X, a.box, so.shape, so.X_WS, so.box, a.name, so.name, time);
-      for (const Thing& b : resting)
-        pair(*a.shape, a.X, a.box, *b.shape, b.X, b.box, a.name, b.name, time);
+          pair(*a.shape, a.X, a.box, so.shape, so.X_WS, so.box, *a.name, so.name, time);
+      });
+      clearance_ = std::min(clearance_, kBroadphase);
+      for (const Thing& b : resting_)
+        pair(*a.shape, a.X, a.box, *b.shape, b.X, b.box, *a.name, *b.name, time);
       if (!a.ground_contact)
-        pair(*a.shape, a.X, a.box, ground_.shape, ground_.X_WS, ground_.box, a.name, ground_name_,
+        pair(*a.shape, a.X, a.box, ground_.shape, ground_.X_WS, ground_.box, *a.name, ground_name_,
              time);
-      for (std::size_t j = i + 1; j < moving.size(); ++j) {
-        const Thing& b = moving[j];
+      for (std::size_t j = i + 1; j < moving_.size(); ++j) {
+        const Thing& b = moving_[j];
         // Robot self-pairs are excluded by the models' design (robot >= 0 on both, equal).
         if (a.robot >= 0 && a.robot == b.robot) continue;
         const bool rigid =
             (a.tool && b.robot == -1 - a.robot) || (b.tool && a.robot == -1 - b.robot);
-        pair(*a.shape, a.X, a.box, *b.shape, b.X, b.box, a.name, b.name, time, rigid);
+        pair(*a.shape, a.X, a.box, *b.shape, b.X, b.box, *a.name, *b.name, time, rigid);
       }
     }
     return clearance_;
@@ -369,6 +369,20 @@ class Checker {
   RecheckReport report_;
   double clearance_ = 0;  // of the current sample (see sample)
   int refinements_ = 0;
+  // Moving things (robot bodies, held parts) and parts at rest of the current sample (reused).
+  struct Thing {
+    const Shape* shape;
+    Pose X;
+    Aabb box;
+    int robot;  // robot it belongs to / is held by (-1 - robot for a held part; -1: at rest)
+    bool ground_contact;
+    const std::string* name;
+    bool tool = false;  // the robot's tool body
+  };
+  static constexpr double kBroadphase = 1.0;  // m (see sample)
+  std::array<std::vector<std::string>, kNumRobots> body_names_;
+  std::vector<Thing> moving_, resting_;
+  std::vector<int> stack_;
 };
 
 }  // namespace

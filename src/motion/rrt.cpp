@@ -561,7 +561,10 @@ RrtBoundResult solveRrt(const komo::Scene& scene, const komo::Skeleton& skeleton
   bound.feasible = bound.recheck.ok;
   if (!bound.feasible) bound.reason = "P_RRT path failed the re-check: " + bound.recheck.summary();
 
-  if (bound.feasible && rrt.smooth) {
+  // Smoothing runs even when the path fails the re-check: the path is collision-free at its
+  // checked states, and what the finer re-check finds between them (a millimetre at a tight
+  // placement) is what P_full's margins push away; the verdict is then the smoothed path's.
+  if (rrt.smooth) {
     komo::BoundOptions smoothing = options;
     smoothing.komo.collision_substeps =
         std::max(options.komo.collision_substeps, rrt.smoothing_substeps);
@@ -577,6 +580,7 @@ RrtBoundResult solveRrt(const komo::Scene& scene, const komo::Skeleton& skeleton
       stats.smoothed = true;
     } else {
       stats.smoothing_reason = smooth.reason;
+      if (!bound.feasible) bound.reason += "; smoothing: " + smooth.reason;
     }
   }
   // Travel of the result, phase by phase, with the phase's tracked points.

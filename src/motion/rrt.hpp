@@ -12,7 +12,9 @@
 // it; the path's vertices kept when it has at most n_t - 1 segments, so the linear interpolation
 // between slices is the checked path) and re-checked (komo/recheck.hpp). With `smooth`, a final
 // P_full solve starts from that path (komo::solveFullFrom); when it fails, the re-sampled
-// shortcut path is the result, still collision-free.
+// shortcut path is the result if it passed the re-check (the smoothing also runs when it did not:
+// a path valid at its checked states may graze a neighbour between them by a millimetre, which
+// the smoothing's margins remove).
 //
 // Determinism: OMPL's global RNG (ompl::RNG::setSeed) can be seeded only once per process, so
 // nothing here draws from it: states are sampled by our own sampler seeded from the caller's

@@ -146,12 +146,16 @@ bool PhaseValidity::valid() {
       }
     }
     if (!a.moves) continue;
-    for (const komo::StaticObject& so : scene_.statics) {
-      if (so.robot >= 0 && so.robot == a.robot) continue;
-      if (!pairOk(a, so.shape, so.X_WS, so.box)) {
-        failure_ = name(a) + " vs " + so.name;
-        return false;
-      }
+    // The scene statics whose boxes come within the tolerance of a's, from the scene's tree.
+    const komo::StaticObject* hit = nullptr;
+    scene_.collision.overlapping(a.box, tolerance_, stack_, [&](int id) {
+      const komo::StaticObject& so = scene_.statics[id];
+      if (hit != nullptr || (so.robot >= 0 && so.robot == a.robot)) return;
+      if (!pairOk(a, so.shape, so.X_WS, so.box)) hit = &so;
+    });
+    if (hit != nullptr) {
+      failure_ = name(a) + " vs " + hit->name;
+      return false;
     }
     for (const Thing& b : resting_)
       if (!pairOk(a, *b.shape, b.X, b.box)) {

@@ -83,6 +83,7 @@ class PhaseValidity {
   std::vector<Thing> things_;  ///< robot bodies and held parts
   std::vector<Thing> resting_;
   std::vector<const Shape*> resting_shapes_;
+  std::vector<int> stack_;  ///< broadphase scratch
   komo::StaticObject ground_;
   int num_tracked_ = 0;
   long checks_ = 0;

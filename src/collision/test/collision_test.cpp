@@ -297,6 +297,33 @@ TEST(CollisionPairs, GroundDistanceIsTheLowestPoint) {
   }
 }
 
+// The broadphase alone: exactly the enabled objects whose world boxes overlap the query box
+// grown by the margin, against a brute-force scan of the same boxes.
+TEST(CollisionScene, OverlappingIsTheBruteForceBoxTest) {
+  std::mt19937_64 rng(11);
+  CollisionScene scene;
+  std::vector<std::pair<Aabb, int>> enabled;
+  for (int id = 0; id < 200; ++id) {
+    const CollisionObject o{randomShape(rng, id), randomPose(rng, 10), id, id};
+    scene.add(o);
+    if (id % 7 == 3) {
+      scene.setEnabled(id, false);
+    } else {
+      enabled.emplace_back(boundingBox(o.shape, o.X_WO), id);
+    }
+  }
+  std::vector<int> stack;
+  for (int k = 0; k < 50; ++k) {
+    const Shape q = randomShape(rng, k);
+    const Aabb box = boundingBox(q, randomPose(rng, 10));
+    const double margin = 0.5 * (k % 3);
+    std::vector<int> got;
+    scene.overlapping(box, margin, stack, [&](int id) { got.push_back(id); });
+    std::sort(got.begin(), got.end());
+    EXPECT_EQ(got, overlapping(enabled, box, margin)) << k;
+  }
+}
+
 TEST(CollisionScene, RejectsDuplicateAndUnknownIds) {
   CollisionScene scene;
   scene.add({Sphere{1}, Pose::Identity(), 0, 5});

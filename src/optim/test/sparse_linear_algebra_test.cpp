@@ -223,6 +223,7 @@ std::vector<int> referenceOrdering(const StackedJacobian& J) {
 TEST(SparseGram, PatternAndValuesEqualBruteForceOnRandomPatterns) {
   std::mt19937_64 rng(11);
   std::normal_distribution<double> normal;
+  int permutedTrials = 0;
   for (int trial = 0; trial < 40; ++trial) {
     const int n = 5 + trial * 3;
     const int perRow = 1 + trial % 9;
@@ -252,6 +253,7 @@ TEST(SparseGram, PatternAndValuesEqualBruteForceOnRandomPatterns) {
 
     const std::vector<int> order = fillReducingOrdering(J);
     EXPECT_EQ(order, referenceOrdering(J)) << "trial " << trial;
+    permutedTrials += !std::is_sorted(order.begin(), order.end());
     std::vector<int> shuffled = order;
     std::shuffle(shuffled.begin(), shuffled.end(), rng);
     const Eigen::MatrixXd expected = referenceGramInAssemblyOrder(J, w);
@@ -272,6 +274,9 @@ TEST(SparseGram, PatternAndValuesEqualBruteForceOnRandomPatterns) {
       }
     }
   }
+  // Both outcomes of the ordering's choice occur.
+  EXPECT_GT(permutedTrials, 0);
+  EXPECT_LT(permutedTrials, 40);
 }
 
 /// H = J^T J + delta I for a random banded J (rows couple `width` consecutive variables), in

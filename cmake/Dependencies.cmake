@@ -8,6 +8,7 @@ find_package(urdfdom REQUIRED)
 find_package(Qhull REQUIRED)
 find_package(fcl REQUIRED)
 find_package(PkgConfig REQUIRED)
+find_package(Threads REQUIRED)
 pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)
 # Bullet's BulletConfig.cmake is broken on Debian; use its pkg-config file (double precision).
 pkg_check_modules(BULLET REQUIRED IMPORTED_TARGET bullet-float64)

@@ -1,5 +1,9 @@
 #include "stability/report.hpp"
 
+#include <algorithm>
+#include <cmath>
+#include <thread>
+
 #include <fmt/format.h>
 
 namespace baustelle {
@@ -42,6 +46,26 @@ std::vector<StateReport> reportSequence(const StabilityModel& model, std::span<c
     reports.push_back(std::move(r));
   }
   return reports;
+}
+
+std::vector<EquilibriumResult> equilibriumSequence(const StabilityModel& model,
+                                                   std::span<const int> order,
+                                                   const EquilibriumOptions& options, int runs) {
+  const int n = static_cast<int>(order.size());
+  runs = std::clamp(runs, 1, std::max(n, 1));
+  std::vector<int> cut(runs + 1, n);
+  for (int k = 0; k < runs; ++k)
+    cut[k] = static_cast<int>(std::lround(n * std::cbrt(static_cast<double>(k) / runs)));
+  std::vector<EquilibriumResult> out(n);
+  const auto run = [&](int k) {
+    EquilibriumSolver solver(model, options);
+    for (int j = cut[k]; j < cut[k + 1]; ++j) out[j] = solver.solve(order.first(j + 1));
+  };
+  std::vector<std::thread> threads;
+  for (int k = 1; k < runs; ++k) threads.emplace_back(run, k);
+  run(0);
+  for (std::thread& t : threads) t.join();
+  return out;
 }
 
 bool allStand(std::span<const StateReport> reports) {

@@ -35,6 +35,17 @@ StateReport reportState(const StabilityModel& model, EquilibriumSolver& solver, 
 std::vector<StateReport> reportSequence(const StabilityModel& model, std::span<const int> order,
                                         const EquilibriumOptions& options = {});
 
+/// The equilibrium of every prefix of a placement order (state j holds order[0..j], nothing
+/// fixed), the order cut into `runs` consecutive runs solved on their own threads, each warm-
+/// started along its run from a cold first state. A prefix's cost grows with its size, so the
+/// cuts fall where the runs' summed squared sizes are about equal. The result depends on `runs`
+/// (a warm start may end at another optimal vertex: same objective, other props), never on the
+/// machine.
+std::vector<EquilibriumResult> equilibriumSequence(const StabilityModel& model,
+                                                   std::span<const int> order,
+                                                   const EquilibriumOptions& options = {},
+                                                   int runs = 2);
+
 /// True when every state stands.
 bool allStand(std::span<const StateReport> reports);
 

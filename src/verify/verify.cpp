@@ -406,9 +406,9 @@ class Verifier {
     eq.mu = o_.mu;
     eq.bolt_tension = o_.bolt_tension;
     eq.ground_bolt_tension = o_.ground_bolt_tension;
-    const std::vector<StateReport> states = reportSequence(model, order, eq);
+    const std::vector<EquilibriumResult> states = equilibriumSequence(model, order, eq, 2);
     for (std::size_t s = 0; s < states.size(); ++s) {
-      const EquilibriumResult& e = states[s].equilibrium;
+      const EquilibriumResult& e = states[s];
       if (e.stands) continue;
       UnstableStep u;
       u.step = static_cast<int>(s);

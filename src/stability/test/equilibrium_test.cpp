@@ -382,5 +382,36 @@ TEST(StabilityReport, SequenceReportsNameTheFirstFailure) {
   EXPECT_NE(text.find("s3 falls"), std::string::npos) << text;
 }
 
+// The threaded prefix sequence: every prefix's verdict and objective as a cold solve of that
+// state, whatever the number of runs the order is cut into. The dome's 37 prefixes all stand;
+// the overhanging stack's last one falls.
+TEST(StabilityReport, EquilibriumSequenceMatchesColdSolvesForAnyRuns) {
+  EquilibriumOptions stack_options;
+  stack_options.mu = 0.8;
+  const std::vector<std::pair<Design, EquilibriumOptions>> cases = {
+      {testing::courseDome(5.0, 0.5, 2, 0.5, 1.6), {}},
+      {testing::harmonicStack({1.1, 0.9, 0.9, 0.9}), stack_options}};
+  int standing = 0, falling = 0;
+  for (const auto& [d, o] : cases) {
+    const StabilityModel model = makeStabilityModel(d);
+    const std::vector<int> order = firstParts(d.size());
+    std::vector<EquilibriumResult> cold;
+    for (std::size_t j = 0; j < order.size(); ++j) {
+      cold.push_back(checkEquilibrium(model, std::span(order).first(j + 1), {}, o));
+      (cold.back().stands ? standing : falling) += 1;
+    }
+    for (const int runs : {1, 2, 3}) {
+      const std::vector<EquilibriumResult> seq = equilibriumSequence(model, order, o, runs);
+      ASSERT_EQ(seq.size(), order.size());
+      for (std::size_t j = 0; j < order.size(); ++j) {
+        EXPECT_EQ(seq[j].stands, cold[j].stands) << runs << " runs, prefix " << j;
+        EXPECT_NEAR(seq[j].objective, cold[j].objective, 1e-6) << runs << " runs, prefix " << j;
+      }
+    }
+  }
+  EXPECT_GT(standing, 0);
+  EXPECT_GT(falling, 0);
+}
+
 }  // namespace
 }  // namespace baustelle

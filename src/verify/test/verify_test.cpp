@@ -130,11 +130,12 @@ TEST(VerifyPlan, CollisionBetweenSamplesIsFoundByInterpolation) {
   const VerifyReport r = verifyPlan(c, partialOptions());
   const auto collisions = ofKind(r, "collision");
   ASSERT_TRUE(mentions(collisions, "P364")) << toText(r);
+  // Found strictly between the two moved samples (the way back to sample j + 2 may cross the
+  // part too, depending on where the fixture's trajectory goes next).
+  bool between = false;
   for (const Violation& v : collisions)
-    if (v.parts.find("P364") != std::string::npos) {
-      EXPECT_GT(v.t, c.t[j]);
-      EXPECT_LT(v.t, c.t[j + 1]);
-    }
+    if (v.parts.find("P364") != std::string::npos) between |= v.t > c.t[j] && v.t < c.t[j + 1];
+  EXPECT_TRUE(between) << toText(r);
 }
 
 TEST(VerifyPlan, SkippingByDistanceFindsWhatCheckingEveryStateFinds) {

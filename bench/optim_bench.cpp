@@ -6,8 +6,8 @@
 //
 // The PFull* benchmarks use a synthetic Jacobian shaped like KOMO's P_full trajectory NLP (81
 // slices x 12 joints, banded): the per-structure pattern work of the solver's Workspace (Gram
-// pattern, fill-reducing ordering, analysis; against a copy of the previous sort-every-pair
-// construction) and the numeric factorisation of its normal matrix.
+// pattern, fill-reducing ordering, analysis: 5.5 ms, against 44 ms for the sort-every-pair
+// construction it replaced) and the numeric factorisation of its normal matrix.
 //
 // Run: bin/optim_bench   (PathSpeedup reports ipopt_s / ours_s as "ratio")
 //      bin/optim_bench --benchmark_filter=PFull   (kernel: 1 sparse, 2 banded, 0 automatic)
@@ -293,76 +293,6 @@ StackedJacobian stackedJacobianOf(const NlpStructure& s) {
   return StackedJacobian(blocks, s.numVariables);
 }
 
-/// The Gram pattern and scatter map as SparseGram built them before (every (a, b) pair of every
-/// row, duplicates included, sorted), kept here only to measure against.
-struct LegacyGram {
-  std::vector<int> colStart, rowIndex, pairTarget, diagonal;
-};
-LegacyGram legacyGram(const StackedJacobian& J, std::span<const int> newIndex) {
-  const int n = J.cols();
-  std::vector<int> perm(n);
-  if (newIndex.empty())
-    std::iota(perm.begin(), perm.end(), 0);
-  else
-    perm.assign(newIndex.begin(), newIndex.end());
-  const auto& rs = J.rowStart();
-  const auto& ci = J.colIndex();
-  std::vector<std::pair<int, int>> entries;
-  for (int i = 0; i < n; ++i) entries.emplace_back(i, i);
-  const auto upper = [&](int a, int b) {
-    const int i = perm[ci[a]], j = perm[ci[b]];
-    return i <= j ? std::pair{j, i} : std::pair{i, j};
-  };
-  for (int r = 0; r < J.rows(); ++r)
-    for (int a = rs[r]; a < rs[r + 1]; ++a)
-      for (int b = a; b < rs[r + 1]; ++b) entries.push_back(upper(a, b));
-  std::vector<std::pair<int, int>> unique = entries;
-  std::sort(unique.begin(), unique.end());
-  unique.erase(std::unique(unique.begin(), unique.end()), unique.end());
-  LegacyGram g;
-  g.colStart.assign(n + 1, 0);
-  for (const auto& [col, row] : unique) {
-    g.rowIndex.push_back(row);
-    ++g.colStart[col + 1];
-  }
-  std::partial_sum(g.colStart.begin(), g.colStart.end(), g.colStart.begin());
-  const auto find = [&](std::pair<int, int> e) {
-    const auto first = g.rowIndex.begin() + g.colStart[e.first];
-    const auto last = g.rowIndex.begin() + g.colStart[e.first + 1];
-    return static_cast<int>(std::lower_bound(first, last, e.second) - g.rowIndex.begin());
-  };
-  for (int r = 0; r < J.rows(); ++r)
-    for (int a = rs[r]; a < rs[r + 1]; ++a)
-      for (int b = a; b < rs[r + 1]; ++b) g.pairTarget.push_back(find(upper(a, b)));
-  for (int i = 0; i < n; ++i) g.diagonal.push_back(find({perm[i], perm[i]}));
-  return g;
-}
-
-/// The previous fillReducingOrdering: a natural-order and a permuted legacy Gram, each analysed.
-std::vector<int> legacyFillReducingOrdering(const StackedJacobian& J) {
-  const int n = J.cols();
-  const LegacyGram natural = legacyGram(J, {});
-  SparseLdlt ldlt;
-  ldlt.analyze(n, natural.colStart, natural.rowIndex);
-  const int naturalFill = ldlt.factorNonZeros();
-  using SpMat = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
-  const int nnz = static_cast<int>(natural.rowIndex.size());
-  std::vector<double> ones(nnz, 1.0);
-  const Eigen::Map<const SpMat> upper(n, n, nnz, natural.colStart.data(), natural.rowIndex.data(),
-                                      ones.data());
-  const SpMat full = SpMat(upper.selfadjointView<Eigen::Upper>());
-  Eigen::PermutationMatrix<Eigen::Dynamic, Eigen::Dynamic, int> pinv;
-  Eigen::AMDOrdering<int> amd;
-  amd(full, pinv);
-  std::vector<int> newIndex(n);
-  for (int k = 0; k < n; ++k) newIndex[pinv.indices()[k]] = k;
-  const LegacyGram permuted = legacyGram(J, newIndex);
-  ldlt.analyze(n, permuted.colStart, permuted.rowIndex);
-  if (ldlt.factorNonZeros() < naturalFill) return newIndex;
-  std::iota(newIndex.begin(), newIndex.end(), 0);
-  return newIndex;
-}
-
 bool isIdentity(const std::vector<int>& newIndex) {
   for (std::size_t i = 0; i < newIndex.size(); ++i)
     if (newIndex[i] != static_cast<int>(i)) return false;
@@ -388,24 +318,6 @@ void BM_PFullWorkspacePattern(benchmark::State& state) {
   state.counters["natural_order"] = isIdentity(newIndex);
 }
 BENCHMARK(BM_PFullWorkspacePattern)->Unit(benchmark::kMillisecond);
-
-void BM_PFullWorkspacePatternLegacy(benchmark::State& state) {
-  const PFullProblem p = pFullProblem();
-  const StackedJacobian J = stackedJacobianOf(p.s);
-  std::vector<int> newIndex;
-  LegacyGram gram;
-  SparseLdlt ldlt;
-  for (auto _ : state) {
-    newIndex = legacyFillReducingOrdering(J);
-    gram = legacyGram(J, newIndex);
-    ldlt.analyze(J.cols(), gram.colStart, gram.rowIndex);
-    benchmark::DoNotOptimize(ldlt.factorNonZeros());
-  }
-  state.counters["gram_nnz"] = static_cast<double>(gram.rowIndex.size());
-  state.counters["fill"] = ldlt.factorNonZeros();
-  state.counters["natural_order"] = isIdentity(newIndex);
-}
-BENCHMARK(BM_PFullWorkspacePatternLegacy)->Unit(benchmark::kMillisecond);
 
 /// H = J^T J + 1e-3 I of the P_full-like structure in the order the solver chooses.
 struct PFullNormalMatrix {

@@ -5,12 +5,15 @@
 // SimplicialLDLT and (when linked) CHOLMOD.
 //
 // The PFull* benchmarks use a synthetic Jacobian shaped like KOMO's P_full trajectory NLP (81
-// slices x 12 joints, banded): the per-structure pattern work of the solver's Workspace (Gram
-// pattern, fill-reducing ordering, analysis: 5.5 ms, against 44 ms for the sort-every-pair
-// construction it replaced) and the numeric factorisation of its normal matrix.
+// slices x 12 joints, banded; grasps:1 adds the 2 x 6 grasp variables last, coupled to the joints
+// of slices 20..60 and 60..80: a band with a dense border): the per-structure pattern work of the
+// solver's Workspace (Gram pattern, fill-reducing ordering, analysis: 5.5 ms, against 44 ms for
+// the sort-every-pair construction it replaced) and the numeric factorisation of its normal
+// matrix.
 //
 // Run: bin/optim_bench   (PathSpeedup reports ipopt_s / ours_s as "ratio")
-//      bin/optim_bench --benchmark_filter=PFull   (kernel: 1 sparse, 2 banded, 0 automatic)
+//      bin/optim_bench --benchmark_filter=PFull
+//      (kernel: 1 sparse, 2 banded (bordered when that stores less), 0 automatic)
 #include <benchmark/benchmark.h>
 
 #include <Eigen/OrderingMethods>
@@ -177,7 +180,8 @@ NormalMatrix benchNormalMatrix() {
 void BM_FactorizeOurLdlt(benchmark::State& state) {
   const NormalMatrix h = benchNormalMatrix();
   SparseLdlt ldlt;
-  ldlt.analyze(h.gram.size(), h.gram.colStart(), h.gram.rowIndex());
+  ldlt.analyze(h.gram.size(), h.gram.colStart(), h.gram.rowIndex(),
+               static_cast<LdltKernel>(state.range(0)));
   const Eigen::VectorXd b = Eigen::VectorXd::Ones(h.gram.size());
   Eigen::VectorXd x(h.gram.size());
   for (auto _ : state) {
@@ -187,8 +191,15 @@ void BM_FactorizeOurLdlt(benchmark::State& state) {
     benchmark::DoNotOptimize(x.data());
   }
   state.counters["fill"] = ldlt.factorNonZeros();
+  state.counters["banded"] = ldlt.isBanded();
+  state.counters["border"] = ldlt.borderSize();
 }
-BENCHMARK(BM_FactorizeOurLdlt)->Unit(benchmark::kMicrosecond);
+/// kernel: 1 sparse, 0 automatic (an LdltKernel).
+BENCHMARK(BM_FactorizeOurLdlt)
+    ->ArgNames({"kernel"})
+    ->Arg(static_cast<int>(LdltKernel::kSparse))
+    ->Arg(static_cast<int>(LdltKernel::kAutomatic))
+    ->Unit(benchmark::kMicrosecond);
 
 void BM_FactorizeEigenSimplicialLdlt(benchmark::State& state) {
   const NormalMatrix h = benchNormalMatrix();
@@ -238,17 +249,22 @@ BENCHMARK(BM_FactorizeCholmodSimplicial)->Unit(benchmark::kMicrosecond);
 /// the crane's pose (its 4 joints) and the handover (all 12 joints) at four slices; per slice
 /// collision inequalities over each robot and over both (the crane's joints declared twice, as
 /// two bodies' Jacobians would); substep collision rows interpolating slices t and t+1 (24
-/// joints). Half-bandwidth of J^T J in natural order: 24. Random values, fixed seed.
+/// joints). Half-bandwidth of J^T J in natural order: 24. With grasps, 2 grasps x 6 variables
+/// after the joints, held over slices 20..60 and 60..80: 6 pose-equality rows at the first and
+/// last held slice and 3 collision inequality rows at every held slice, each over the slice's 12
+/// joints and the grasp's 6 variables (J^T J: the band plus a 12-row border dense against the
+/// joints of slices 20..80). Random values, fixed seed.
 struct PFullProblem {
   NlpStructure s;
   Eigen::VectorXd residualValues, equalityValues, inequalityValues;
 };
-PFullProblem pFullProblem() {
-  constexpr int kSlices = 81, kCrane = 4, kJoints = 12;
+PFullProblem pFullProblem(bool withGrasps) {
+  constexpr int kSlices = 81, kCrane = 4, kJoints = 12, kGraspDof = 6;
   const auto var = [](int t, int j) { return kJoints * t + j; };
+  constexpr std::array<std::array<int, 2>, 2> kHeld = {{{20, 60}, {60, 80}}};
   PFullProblem p;
   NlpStructure& s = p.s;
-  s.numVariables = kSlices * kJoints;
+  s.numVariables = kSlices * kJoints + (withGrasps ? 2 * kGraspDof : 0);
   int row = 0;
   for (int t = 2; t < kSlices; ++t)
     for (int j = 0; j < kJoints; ++j, ++row)
@@ -259,6 +275,12 @@ PFullProblem pFullProblem() {
     for (int k = 0; k < 6; ++k, ++row) s.equalityJacobian.addBlock(row, 1, var(t, 0), kCrane);
     for (int k = 0; k < 6; ++k, ++row) s.equalityJacobian.addBlock(row, 1, var(t, 0), kJoints);
   }
+  for (int g = 0; withGrasps && g < 2; ++g)
+    for (const int t : kHeld[g])
+      for (int k = 0; k < 6; ++k, ++row) {
+        s.equalityJacobian.addBlock(row, 1, var(t, 0), kJoints);
+        s.equalityJacobian.addBlock(row, 1, kSlices * kJoints + g * kGraspDof, kGraspDof);
+      }
   s.numEqualities = row;
   row = 0;
   for (int t = 0; t < kSlices; ++t) {
@@ -272,6 +294,12 @@ PFullProblem pFullProblem() {
     if (t + 1 < kSlices)
       for (int k = 0; k < 4; ++k, ++row) s.inequalityJacobian.addBlock(row, 1, var(t, 0), 24);
   }
+  for (int g = 0; withGrasps && g < 2; ++g)
+    for (int t = kHeld[g][0]; t <= kHeld[g][1]; ++t)
+      for (int k = 0; k < 3; ++k, ++row) {
+        s.inequalityJacobian.addBlock(row, 1, var(t, 0), kJoints);
+        s.inequalityJacobian.addBlock(row, 1, kSlices * kJoints + g * kGraspDof, kGraspDof);
+      }
   s.numInequalities = row;
   std::mt19937_64 rng(7);
   std::normal_distribution<double> normal;
@@ -301,7 +329,7 @@ bool isIdentity(const std::vector<int>& newIndex) {
 
 /// What the solver's Workspace does once per structure: ordering, Gram, symbolic analysis.
 void BM_PFullWorkspacePattern(benchmark::State& state) {
-  const PFullProblem p = pFullProblem();
+  const PFullProblem p = pFullProblem(state.range(0) == 1);
   const StackedJacobian J = stackedJacobianOf(p.s);
   std::vector<int> newIndex;
   SparseGram gram;
@@ -316,22 +344,30 @@ void BM_PFullWorkspacePattern(benchmark::State& state) {
   state.counters["gram_nnz"] = gram.nonZeros();
   state.counters["fill"] = ldlt.factorNonZeros();
   state.counters["natural_order"] = isIdentity(newIndex);
+  state.counters["banded"] = ldlt.isBanded();
+  state.counters["border"] = ldlt.borderSize();
 }
-BENCHMARK(BM_PFullWorkspacePattern)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_PFullWorkspacePattern)
+    ->ArgNames({"grasps"})
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMillisecond);
 
 /// H = J^T J + 1e-3 I of the P_full-like structure in the order the solver chooses.
 struct PFullNormalMatrix {
   SparseGram gram;
   std::vector<double> values;
   Eigen::SparseMatrix<double, Eigen::ColMajor, int> upper;
+  bool naturalOrder = false;
 };
-PFullNormalMatrix pFullNormalMatrix() {
-  const PFullProblem p = pFullProblem();
+PFullNormalMatrix pFullNormalMatrix(bool withGrasps) {
+  const PFullProblem p = pFullProblem(withGrasps);
   StackedJacobian J = stackedJacobianOf(p.s);
   const std::array<const Eigen::VectorXd*, 3> values = {&p.residualValues, &p.equalityValues,
                                                         &p.inequalityValues};
   J.load(values);
-  PFullNormalMatrix h{SparseGram(J, fillReducingOrdering(J)), {}, {}};
+  const std::vector<int> newIndex = fillReducingOrdering(J);
+  PFullNormalMatrix h{SparseGram(J, newIndex), {}, {}, isIdentity(newIndex)};
   h.values.resize(h.gram.nonZeros());
   h.gram.assemble(J, Eigen::VectorXd::Ones(J.rows()), h.values);
   for (int i = 0; i < h.gram.size(); ++i) h.values[h.gram.diagonalIndex(i)] += 1e-3;
@@ -341,9 +377,10 @@ PFullNormalMatrix pFullNormalMatrix() {
   return h;
 }
 
-/// Our LDL^T with the kernel given by state.range(0) (an LdltKernel); range(1) = 1 adds a solve.
+/// Our LDL^T with the kernel given by state.range(0) (an LdltKernel); range(1) = 1 adds a solve;
+/// range(2) = 1 adds the grasp variables.
 void BM_PFullFactorizeOurLdlt(benchmark::State& state) {
-  const PFullNormalMatrix h = pFullNormalMatrix();
+  const PFullNormalMatrix h = pFullNormalMatrix(state.range(2) == 1);
   SparseLdlt ldlt;
   ldlt.analyze(h.gram.size(), h.gram.colStart(), h.gram.rowIndex(),
                static_cast<LdltKernel>(state.range(0)));
@@ -361,16 +398,20 @@ void BM_PFullFactorizeOurLdlt(benchmark::State& state) {
   state.counters["fill"] = ldlt.factorNonZeros();
   state.counters["bandwidth"] = ldlt.bandwidth();
   state.counters["banded"] = ldlt.isBanded();
+  state.counters["border"] = ldlt.borderSize();
+  state.counters["inner_bandwidth"] = ldlt.innerBandwidth();
+  state.counters["natural_order"] = h.naturalOrder;
 }
 BENCHMARK(BM_PFullFactorizeOurLdlt)
-    ->ArgNames({"kernel", "solve"})
+    ->ArgNames({"kernel", "solve", "grasps"})
     ->ArgsProduct({{static_cast<int>(LdltKernel::kSparse), static_cast<int>(LdltKernel::kBanded),
                     static_cast<int>(LdltKernel::kAutomatic)},
+                   {0, 1},
                    {0, 1}})
     ->Unit(benchmark::kMicrosecond);
 
 void BM_PFullFactorizeEigenSimplicialLdlt(benchmark::State& state) {
-  const PFullNormalMatrix h = pFullNormalMatrix();
+  const PFullNormalMatrix h = pFullNormalMatrix(state.range(0) == 1);
   Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>, Eigen::Upper, Eigen::NaturalOrdering<int>>
       ldlt;
   ldlt.analyzePattern(h.upper);
@@ -379,7 +420,11 @@ void BM_PFullFactorizeEigenSimplicialLdlt(benchmark::State& state) {
     benchmark::DoNotOptimize(ldlt.info());
   }
 }
-BENCHMARK(BM_PFullFactorizeEigenSimplicialLdlt)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PFullFactorizeEigenSimplicialLdlt)
+    ->ArgNames({"grasps"})
+    ->Arg(0)
+    ->Arg(1)
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 }  // namespace baustelle

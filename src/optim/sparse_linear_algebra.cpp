@@ -307,23 +307,66 @@ void SparseLdlt::analyze(int n, std::span<const int> colStart, std::span<const i
   lp_.assign(n + 1, 0);
   for (int k = 0; k < n; ++k) lp_[k + 1] = lp_[k] + lnz_[k];
 
-  const std::int64_t bandSize = static_cast<std::int64_t>(n) * (bandwidth_ + 1);
+  // Bordered band: for every border size k, the half-bandwidth of the leading (n - k) block is
+  // reach[n - k], reach[m] = max over columns j < m of j - (first row of column j).
+  std::vector<int> reach(n + 1, 0);
+  for (int j = 0; j < n; ++j) {
+    int first = j;
+    for (int p = colStart_[j]; p < colStart_[j + 1]; ++p) first = std::min(first, rowIndex_[p]);
+    reach[j + 1] = std::max(reach[j], j - first);
+  }
+  const auto storage = [&](int k) {
+    const std::int64_t m = n - k;
+    return m * (reach[m] + 1) + static_cast<std::int64_t>(k) * n;
+  };
+  // The smallest storage; automatic: only borders whose k n doubles do not exceed the band's.
+  int bestBorder = 0;
+  for (int k = 1; k <= std::min(kMaxBorder, n); ++k) {
+    const std::int64_t m = n - k;
+    const bool borderDominates = static_cast<std::int64_t>(k) * n > m * (reach[m] + 1);
+    if (kernel == LdltKernel::kAutomatic && borderDominates) continue;
+    if (storage(k) < storage(bestBorder)) bestBorder = k;
+  }
   const std::int64_t sparseSize = static_cast<std::int64_t>(lp_[n]) + n;
-  banded_ = upperOnly && (kernel == LdltKernel::kBanded ||
-                          (kernel == LdltKernel::kAutomatic && 2 * bandSize <= 3 * sparseSize));
+  banded_ = upperOnly &&
+            (kernel == LdltKernel::kBanded ||
+             (kernel == LdltKernel::kAutomatic && 2 * storage(bestBorder) <= 3 * sparseSize));
   if (banded_) {
-    const int w = bandwidth_ + 1;
+    const int k = bestBorder, m = n - k;
+    border_ = k;
+    innerBandwidth_ = reach[m];
+    const int w = innerBandwidth_ + 1;
+    const std::size_t borderOffset = static_cast<std::size_t>(m) * w;
+    const std::size_t blockOffset = borderOffset + static_cast<std::size_t>(k) * m;
     bandSlot_.resize(rowIndex_.size());
-    // Entry (i, k), i <= k, is L's position (k, i): column i, offset k - i.
-    for (int k = 0; k < n; ++k)
-      for (int p = colStart_[k]; p < colStart_[k + 1]; ++p)
-        bandSlot_[p] = rowIndex_[p] * w + (k - rowIndex_[p]);
-    band_.assign(bandSize, 0.0);
-    column_.assign(w, 0.0);
+    borderFirst_.assign(k, m);
+    // Entry (i, j), i <= j, is L's position (j, i).
+    for (int j = 0; j < n; ++j)
+      for (int p = colStart_[j]; p < colStart_[j + 1]; ++p) {
+        const int i = rowIndex_[p];
+        if (j < m) {
+          bandSlot_[p] = i * w + (j - i);
+        } else if (i < m) {
+          bandSlot_[p] = static_cast<int>(borderOffset) + (j - m) * m + i;
+          borderFirst_[j - m] = std::min(borderFirst_[j - m], i);
+        } else {
+          bandSlot_[p] = static_cast<int>(blockOffset) + (j - m) * k + (i - m);
+        }
+      }
+    borderOrder_.resize(k);
+    std::iota(borderOrder_.begin(), borderOrder_.end(), 0);
+    std::stable_sort(borderOrder_.begin(), borderOrder_.end(),
+                     [&](int r, int s) { return borderFirst_[r] < borderFirst_[s]; });
+    band_.assign(blockOffset + static_cast<std::size_t>(k) * k, 0.0);
+    column_.assign(std::max(w, k), 0.0);
     li_.clear();
     lx_.clear();
   } else {
+    border_ = 0;
+    innerBandwidth_ = 0;
     bandSlot_.clear();
+    borderFirst_.clear();
+    borderOrder_.clear();
     band_.clear();
     column_.clear();
     li_.assign(lp_[n], 0);
@@ -389,40 +432,101 @@ bool SparseLdlt::factorizeSparse(std::span<const double> values) {
   return true;
 }
 
-// Right-looking: column k's pivot and multipliers are final when step k starts; step k then
-// subtracts d_k l_k l_k^T from the (at most b x b) triangle below and right of it, one contiguous
-// axpy per column.
+// Right-looking over the band: column j's pivot and multipliers are final when step j starts;
+// step j subtracts d_j l_j l_j^T from the (at most b x b) triangle below and right of it, one
+// contiguous axpy per column, and from the border rows' next b columns (the border rows hold
+// their unscaled values W = L_B D until the band is done). Then the k x k border block gets the
+// Schur complement C - W D^{-1} W^T (dot products along the border rows) and a dense LDL^T.
 bool SparseLdlt::factorizeBanded(std::span<const double> values) {
-  const int n = n_, b = bandwidth_, w = b + 1;
+  const int n = n_, k = border_, m = n - k, b = innerBandwidth_, w = b + 1;
   std::fill(band_.begin(), band_.end(), 0.0);
   for (std::size_t p = 0; p < bandSlot_.size(); ++p) band_[bandSlot_[p]] += values[p];
   double* band = band_.data();
-  for (int k = 0; k < n; ++k) y_[k] = band[static_cast<std::size_t>(k) * w];  // diagonal of A
+  double* border = band + static_cast<std::size_t>(m) * w;
+  double* block = border + static_cast<std::size_t>(k) * m;
+  const auto borderRow = [&](int r) { return border + static_cast<std::size_t>(r) * m; };
+  // Diagonal of A, for the pivot test; y_[j] becomes 1 / d_j once band column j is done.
+  for (int j = 0; j < m; ++j) y_[j] = band[static_cast<std::size_t>(j) * w];
+  for (int r = 0; r < k; ++r) y_[m + r] = block[r * k + r];
   double* u = column_.data();
-  for (int k = 0; k < n; ++k) {
-    double* lk = band + static_cast<std::size_t>(k) * w;
-    const double dk = lk[0];
-    if (!acceptablePivot(dk, y_[k])) return false;
-    d_[k] = dk;
-    const int m = std::min(b, n - 1 - k);
-    for (int i = 1; i <= m; ++i) {
-      u[i] = lk[i];
-      lk[i] = u[i] / dk;
+  int active = 0;  // border rows borderOrder_[0..active) touch columns <= j
+  for (int j = 0; j < m; ++j) {
+    double* lj = band + static_cast<std::size_t>(j) * w;
+    const double dj = lj[0];
+    if (!acceptablePivot(dj, y_[j])) return false;
+    d_[j] = dj;
+    y_[j] = 1.0 / dj;
+    const int mb = std::min(b, m - 1 - j);
+    for (int i = 1; i <= mb; ++i) {
+      u[i] = lj[i];
+      lj[i] = u[i] / dj;
     }
-    // Column k + j, rows k + j..k + m, sits at offsets 0..m - j. Two columns a pass share the
-    // loads of l_k.
-    int j = 1;
-    for (; j + 1 <= m; j += 2) {
-      double* c0 = band + static_cast<std::size_t>(k + j) * w - j;
-      double* c1 = band + static_cast<std::size_t>(k + j + 1) * w - (j + 1);
-      const double t0 = u[j], t1 = u[j + 1];
-      c0[j] -= t0 * lk[j];
-      for (int i = j + 1; i <= m; ++i) {
-        c0[i] -= t0 * lk[i];
-        c1[i] -= t1 * lk[i];
+    // Column j + c, rows j + c..j + mb, sits at offsets 0..mb - c. Two columns a pass share the
+    // loads of l_j.
+    int c = 1;
+    for (; c + 1 <= mb; c += 2) {
+      double* c0 = band + static_cast<std::size_t>(j + c) * w - c;
+      double* c1 = band + static_cast<std::size_t>(j + c + 1) * w - (c + 1);
+      const double t0 = u[c], t1 = u[c + 1];
+      c0[c] -= t0 * lj[c];
+      for (int i = c + 1; i <= mb; ++i) {
+        c0[i] -= t0 * lj[i];
+        c1[i] -= t1 * lj[i];
       }
     }
-    if (j <= m) band[static_cast<std::size_t>(k + j) * w] -= u[j] * lk[j];
+    if (c <= mb) band[static_cast<std::size_t>(j + c) * w] -= u[c] * lj[c];
+    // Border rows: W_r[j + 1..j + mb] -= W_r[j] l_j, four rows a pass sharing the loads of l_j.
+    while (active < k && borderFirst_[borderOrder_[active]] <= j) ++active;
+    int a = 0;
+    for (; a + 3 < active; a += 4) {
+      double* w0 = borderRow(borderOrder_[a]) + j;
+      double* w1 = borderRow(borderOrder_[a + 1]) + j;
+      double* w2 = borderRow(borderOrder_[a + 2]) + j;
+      double* w3 = borderRow(borderOrder_[a + 3]) + j;
+      const double t0 = w0[0], t1 = w1[0], t2 = w2[0], t3 = w3[0];
+      for (int i = 1; i <= mb; ++i) {
+        const double l = lj[i];
+        w0[i] -= t0 * l;
+        w1[i] -= t1 * l;
+        w2[i] -= t2 * l;
+        w3[i] -= t3 * l;
+      }
+    }
+    for (; a < active; ++a) {
+      double* w0 = borderRow(borderOrder_[a]) + j;
+      const double t0 = w0[0];
+      for (int i = 1; i <= mb; ++i) w0[i] -= t0 * lj[i];
+    }
+  }
+  // Schur complement, row by row: rows before r already hold L_B = W D^{-1}.
+  for (int r = 0; r < k; ++r) {
+    double* wr = borderRow(r);
+    const int fr = borderFirst_[r];
+    for (int s = 0; s < r; ++s) {
+      const double* ls = borderRow(s);
+      double dot = 0.0;
+      for (int j = std::max(fr, borderFirst_[s]); j < m; ++j) dot += wr[j] * ls[j];
+      block[r * k + s] -= dot;
+    }
+    double dot = 0.0;
+    for (int j = fr; j < m; ++j) {
+      const double l = wr[j] * y_[j];
+      dot += wr[j] * l;
+      wr[j] = l;
+    }
+    block[r * k + r] -= dot;
+  }
+  // Dense right-looking LDL^T of the border block.
+  for (int c = 0; c < k; ++c) {
+    const double dc = block[c * k + c];
+    if (!acceptablePivot(dc, y_[m + c])) return false;
+    d_[m + c] = dc;
+    for (int r = c + 1; r < k; ++r) {
+      u[r] = block[r * k + c];
+      block[r * k + c] = u[r] / dc;
+    }
+    for (int r = c + 1; r < k; ++r)
+      for (int s = c + 1; s <= r; ++s) block[r * k + s] -= u[r] * block[s * k + c];
   }
   return true;
 }
@@ -441,21 +545,42 @@ void SparseLdlt::solveSparse(Eigen::VectorXd& b) const {
   }
 }
 
-void SparseLdlt::solveBanded(Eigen::VectorXd& b) const {
-  const int n = n_, w = bandwidth_ + 1;
-  double* x = b.data();
-  for (int j = 0; j < n; ++j) {
-    const double* lj = band_.data() + static_cast<std::size_t>(j) * w;
-    const int m = std::min(bandwidth_, n - 1 - j);
+void SparseLdlt::solveBanded(Eigen::VectorXd& rhs) const {
+  const int n = n_, k = border_, m = n - k, b = innerBandwidth_, w = b + 1;
+  const double* band = band_.data();
+  const double* border = band + static_cast<std::size_t>(m) * w;
+  const double* block = border + static_cast<std::size_t>(k) * m;
+  double* x = rhs.data();
+  for (int j = 0; j < m; ++j) {
+    const double* lj = band + static_cast<std::size_t>(j) * w;
+    const int mb = std::min(b, m - 1 - j);
     const double xj = x[j];
-    for (int i = 1; i <= m; ++i) x[j + i] -= lj[i] * xj;
+    for (int i = 1; i <= mb; ++i) x[j + i] -= lj[i] * xj;
   }
+  for (int r = 0; r < k; ++r) {
+    const double* lr = border + static_cast<std::size_t>(r) * m;
+    double dot = 0.0;
+    for (int j = borderFirst_[r]; j < m; ++j) dot += lr[j] * x[j];
+    x[m + r] -= dot;
+  }
+  for (int c = 0; c < k; ++c)
+    for (int r = c + 1; r < k; ++r) x[m + r] -= block[r * k + c] * x[m + c];
   for (int j = 0; j < n; ++j) x[j] /= d_[j];
-  for (int j = n - 1; j >= 0; --j) {
-    const double* lj = band_.data() + static_cast<std::size_t>(j) * w;
-    const int m = std::min(bandwidth_, n - 1 - j);
+  for (int c = k - 1; c >= 0; --c) {
+    double xc = x[m + c];
+    for (int r = c + 1; r < k; ++r) xc -= block[r * k + c] * x[m + r];
+    x[m + c] = xc;
+  }
+  for (int r = 0; r < k; ++r) {
+    const double* lr = border + static_cast<std::size_t>(r) * m;
+    const double xr = x[m + r];
+    for (int j = borderFirst_[r]; j < m; ++j) x[j] -= lr[j] * xr;
+  }
+  for (int j = m - 1; j >= 0; --j) {
+    const double* lj = band + static_cast<std::size_t>(j) * w;
+    const int mb = std::min(b, m - 1 - j);
     double xj = x[j];
-    for (int i = 1; i <= m; ++i) xj -= lj[i] * x[j + i];
+    for (int i = 1; i <= mb; ++i) xj -= lj[i] * x[j + i];
     x[j] = xj;
   }
 }

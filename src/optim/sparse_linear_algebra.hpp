@@ -2,8 +2,9 @@
 // Fixed-pattern sparse linear algebra behind the NLP solvers: the stacked Jacobian in CSR form, the
 // Gram matrix J^T W J with a pattern and scatter map computed once, and an up-looking sparse LDL^T
 // (the algorithm of T. A. Davis, "Algorithm 849: A concise sparse Cholesky factorization package",
-// ACM TOMS 31(4), 2005), with a dense banded kernel for patterns whose band is about as small as
-// the sparse fill (KOMO's time-banded problems). Everything is analysed once in the constructor /
+// ACM TOMS 31(4), 2005), with a dense bordered-band kernel for patterns whose band (plus a few
+// trailing dense "border" variables) is about as small as the sparse fill (KOMO's time-banded
+// problems, with their grasp variables last). Everything is analysed once in the constructor /
 // analyze(); the numeric functions never allocate, which Eigen::SimplicialLDLT::factorize does not
 // promise (it builds a temporary matrix on every call).
 
@@ -86,12 +87,16 @@ std::vector<int> fillReducingOrdering(const StackedJacobian& J);
 
 /// Which numeric kernel SparseLdlt uses.
 enum class LdltKernel {
-  /// Banded when the band storage n (b + 1) is at most 1.5 x the nonzeros of L (diagonal
-  /// included), b the half-bandwidth of the pattern; sparse otherwise.
+  /// The dense bordered-band kernel when its storage (see kBanded) is at most 1.5 x the nonzeros
+  /// of L (diagonal included) and, with a border (k > 0), the border's k n doubles are at most the
+  /// band's (n - k)(b + 1) (a pure arrow has no band worth a dense kernel); sparse otherwise.
   kAutomatic,
   /// Always the up-looking sparse LDL^T.
   kSparse,
-  /// Always the dense banded LDL^T (n (b + 1) doubles, about n b^2 / 2 multiply-adds).
+  /// Always the dense bordered-band LDL^T: the leading n - k variables as a band of half-bandwidth
+  /// b (that of the leading (n - k) x (n - k) block), the last k <= 64 variables dense against
+  /// everything; k chosen to minimise the storage (n - k)(b + 1) + k n (k = 0: a pure band).
+  /// About (n - k) (b^2 / 2 + k b + k^2 / 2) + k^3 / 6 multiply-adds.
   kBanded,
 };
 
@@ -110,25 +115,36 @@ class SparseLdlt {
   void solveInPlace(Eigen::VectorXd& b) const;
   /// Nonzeros of L below the diagonal (of the sparse factor, whichever kernel runs).
   int factorNonZeros() const { return lp_.empty() ? 0 : lp_.back(); }
-  /// True when factorize() uses the dense banded kernel.
+  /// True when factorize() uses the dense (bordered-)banded kernel.
   bool isBanded() const { return banded_; }
-  /// Half-bandwidth b of the analysed pattern: max over entries (i, k) of k - i.
+  /// Half-bandwidth of the whole analysed pattern: max over entries (i, k) of k - i.
   int bandwidth() const { return bandwidth_; }
+  /// Banded kernel only: the number k of trailing dense border variables (0: a pure band) and the
+  /// half-bandwidth of the leading (n - k) x (n - k) block it stores as a band.
+  int borderSize() const { return border_; }
+  int innerBandwidth() const { return innerBandwidth_; }
+  /// The largest border the banded kernel considers.
+  static constexpr int kMaxBorder = 64;
 
  private:
   bool factorizeSparse(std::span<const double> values);
   bool factorizeBanded(std::span<const double> values);
   void solveSparse(Eigen::VectorXd& b) const;
-  void solveBanded(Eigen::VectorXd& b) const;
+  void solveBanded(Eigen::VectorXd& rhs) const;
 
   int n_ = 0;
   std::vector<int> colStart_, rowIndex_;
   std::vector<int> parent_, lnz_, lp_, li_, flag_, pattern_;
   std::vector<double> lx_, d_, y_;
-  // Banded kernel: column k of L (unit diagonal slot, then rows k+1..k+b) at band_[k (b + 1)].
+  // Banded kernel, m = n - k band variables, w = b + 1, all in band_: column j < m of L (unit
+  // diagonal slot, then rows j+1..j+b) at [j w]; border row r (variable m + r) against the band
+  // columns at [m w + r m] (dense, zero before borderFirst_[r]); the k x k border block, row-major
+  // lower triangle, at [m w + k m + r k].
   bool banded_ = false;
-  int bandwidth_ = 0;
-  std::vector<int> bandSlot_;  ///< band_ slot of every value entry
+  int bandwidth_ = 0, innerBandwidth_ = 0, border_ = 0;
+  std::vector<int> bandSlot_;     ///< band_ slot of every value entry
+  std::vector<int> borderFirst_;  ///< first band column row m + r of A (and of L) touches, or m
+  std::vector<int> borderOrder_;  ///< border rows by ascending borderFirst_
   std::vector<double> band_, column_;
 };
 

@@ -5,10 +5,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
+#include <vector>
 
 #include "optim/ipopt_solver.hpp"
+#include "optim/sparse_linear_algebra.hpp"
 #include "optim/test/path_problem.hpp"
 #include "optim/test/test_problems.hpp"
 
@@ -204,6 +207,38 @@ TEST(AugmentedLagrangian, InnerLoopDoesNotAllocate) {
   EXPECT_GT(innerLong, innerShort + 10);
   EXPECT_EQ(allocationsShort, allocationsLong);
   EXPECT_LE(allocationsLong, 12);
+}
+
+// The path problem's normal matrix stays on the sparse kernel (AMD order); the bordered-band
+// kernel's factorize and solve are checked here, where the allocation counter lives.
+TEST(SparseLdlt, BorderedBandFactorizeAndSolveDoNotAllocate) {
+  const int m = 45, k = 5, n = m + k;
+  // Upper triangle, CSC: a band of half-bandwidth 2, then k columns dense against everything;
+  // diagonally dominant.
+  std::vector<int> colStart{0}, rowIndex;
+  std::vector<double> values;
+  for (int j = 0; j < n; ++j) {
+    for (int i = j < m ? std::max(0, j - 2) : 0; i <= j; ++i) {
+      rowIndex.push_back(i);
+      values.push_back(i == j ? 2.0 * n : 0.1 + 0.01 * ((i + j) % 7));
+    }
+    colStart.push_back(static_cast<int>(rowIndex.size()));
+  }
+  SparseLdlt ldlt;
+  ldlt.analyze(n, colStart, rowIndex, LdltKernel::kBanded);
+  ASSERT_TRUE(ldlt.isBanded());
+  ASSERT_EQ(ldlt.borderSize(), k);
+  Eigen::VectorXd x = Eigen::VectorXd::Ones(n);
+  baustelle::testing::allocations = 0;
+  baustelle::testing::counting = true;
+  const bool ok = ldlt.factorize(values);
+  ldlt.solveInPlace(x);
+  values[0] = -1.0;
+  const bool rejected = !ldlt.factorize(values);
+  baustelle::testing::counting = false;
+  EXPECT_TRUE(ok);
+  EXPECT_TRUE(rejected);
+  EXPECT_EQ(baustelle::testing::allocations.load(), 0);
 }
 #endif
 

@@ -1,6 +1,7 @@
 // The fixed-pattern sparse kernels against dense Eigen references.
 #include "optim/sparse_linear_algebra.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -11,6 +12,7 @@
 #include <cmath>
 #include <numeric>
 #include <random>
+#include <string>
 
 namespace baustelle {
 namespace {
@@ -377,6 +379,208 @@ TEST(SparseLdlt, ArrowPatternKeepsSparseKernel) {
   ldlt.analyze(n, G.colStart(), G.rowIndex());
   EXPECT_FALSE(ldlt.isBanded());
   EXPECT_EQ(ldlt.bandwidth(), n - 1);
+}
+
+/// H = J^T J + delta I in natural order for a random bordered band: the first m = n - k
+/// variables coupled by rows over `width` consecutive ones, the last k (border) variables coupled
+/// to each other and, by rows that also take a window of band variables, to band variables
+/// anywhere from `coupledFrom` on (every border variable at least once at coupledFrom).
+BandedSystem randomBorderedSystem(int m, int width, int k, int coupledFrom, double delta,
+                                  std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  std::normal_distribution<double> normal;
+  const int n = m + k;
+  JacobianPattern p;
+  int row = 0;
+  for (; row < 2 * m; ++row) {
+    const int first = std::uniform_int_distribution<int>(0, std::max(0, m - width))(rng);
+    for (int c = 0; c < width && first + c < m; ++c)
+      if (c == 0 || rng() % 3 != 0) p.add(row, first + c);
+  }
+  for (int g = 0; g < k; ++g) {
+    for (int c = 0; c < 3; ++c, ++row) {
+      const int first = c == 0 ? coupledFrom
+                               : std::uniform_int_distribution<int>(
+                                     coupledFrom, std::max(coupledFrom, m - 1))(rng);
+      for (int q = 0; q < width && first + q < m; ++q) p.add(row, first + q);
+      p.add(row, m + g);
+      p.add(row, m + static_cast<int>(rng() % k));  // border-border coupling
+    }
+  }
+  for (int g = 0; g < k; ++g, ++row) p.add(row, m + g);
+  const Eigen::VectorXd v = Eigen::VectorXd::NullaryExpr(p.size(), [&] { return normal(rng); });
+  const std::array<StackedJacobian::Block, 1> blocks = {StackedJacobian::Block{&p, row}};
+  StackedJacobian J(blocks, n);
+  const std::array<const Eigen::VectorXd*, 1> values = {&v};
+  J.load(values);
+  BandedSystem s{SparseGram(J, {}), {}};
+  s.values.resize(s.gram.nonZeros());
+  s.gram.assemble(J, Eigen::VectorXd::Ones(row), s.values);
+  for (int i = 0; i < n; ++i) s.values[s.gram.diagonalIndex(i)] += delta;
+  return s;
+}
+
+TEST(SparseLdlt, BorderedBandKernelMatchesSparseKernelAndDenseLdlt) {
+  // automatic: the border the automatic choice picks, -1 for the sparse kernel (the border's
+  // storage k n exceeds the band's m (b + 1)), -2 not checked.
+  struct Case {
+    int m, width, k, coupledFrom, automatic;
+  };
+  for (const Case& c : {Case{60, 5, 0, 0, 0}, Case{60, 5, 1, 0, -2}, Case{60, 5, 3, 10, -2},
+                        Case{17, 1, 2, 0, -2}, Case{200, 9, 12, 40, -1}, Case{300, 30, 12, 100, 12},
+                        Case{400, 30, 12, 0, 12}, Case{300, 25, 64, 0, -1},
+                        Case{600, 80, 64, 0, 64}, Case{0, 1, 5, 0, -2}, Case{3, 2, 4, 0, -2}}) {
+    const BandedSystem s = randomBorderedSystem(c.m, c.width, c.k, c.coupledFrom, 1e-3, 7 + c.m);
+    const int n = c.m + c.k;
+    const Eigen::VectorXd rhs = Eigen::VectorXd::LinSpaced(n, -2.0, 5.0);
+    const Eigen::VectorXd sparse = solveWith(s, LdltKernel::kSparse, rhs);
+    const Eigen::VectorXd banded = solveWith(s, LdltKernel::kBanded, rhs);
+    const Eigen::VectorXd dense = denseOf(s.gram, s.values).ldlt().solve(rhs);
+    const std::string label = fmt::format("m {} width {} k {}", c.m, c.width, c.k);
+    EXPECT_LE((banded - sparse).norm(), 1e-10 * sparse.norm()) << label;
+    EXPECT_LE((banded - dense).norm(), 1e-10 * dense.norm()) << label;
+    EXPECT_LE((sparse - dense).norm(), 1e-10 * dense.norm()) << label;
+
+    SparseLdlt forced;
+    forced.analyze(n, s.gram.colStart(), s.gram.rowIndex(), LdltKernel::kBanded);
+    if (c.m > 2 * c.width) {  // a real band: the border found is the one built
+      EXPECT_EQ(forced.borderSize(), c.k) << label;
+      EXPECT_LE(forced.innerBandwidth(), c.width - 1) << label;
+    }
+    if (c.automatic != -2) {
+      SparseLdlt automatic;
+      automatic.analyze(n, s.gram.colStart(), s.gram.rowIndex());
+      EXPECT_EQ(automatic.isBanded(), c.automatic >= 0) << label;
+      if (c.automatic >= 0) {
+        EXPECT_EQ(automatic.borderSize(), c.automatic) << label;
+      }
+      EXPECT_EQ(automatic.factorNonZeros(), forced.factorNonZeros()) << label;
+    }
+  }
+}
+
+TEST(SparseLdlt, BorderedBandKernelRejectsIndefiniteAndNonFiniteMatrices) {
+  const int m = 80, k = 6, n = m + k;
+  const BandedSystem s = randomBorderedSystem(m, 6, k, 10, 1e-3, 9);
+  SparseLdlt bordered;
+  bordered.analyze(n, s.gram.colStart(), s.gram.rowIndex(), LdltKernel::kBanded);
+  ASSERT_TRUE(bordered.isBanded());
+  ASSERT_EQ(bordered.borderSize(), k);
+  for (const LdltKernel kernel : {LdltKernel::kSparse, LdltKernel::kBanded}) {
+    SparseLdlt ldlt;
+    ldlt.analyze(n, s.gram.colStart(), s.gram.rowIndex(), kernel);
+    const Eigen::MatrixXd H = denseOf(s.gram, s.values);
+    for (const int i : {40, m, n - 1}) {  // a band variable, the first and last border ones
+      std::vector<double> g = s.values;
+      ASSERT_TRUE(ldlt.factorize(g));
+      g[s.gram.diagonalIndex(i)] = -1.0;
+      EXPECT_FALSE(ldlt.factorize(g)) << i;
+      g = s.values;
+      // The leading (i + 1) x (i + 1) block made singular: its last pivot cancels.
+      const Eigen::VectorXd h = H.col(i).head(i);
+      g[s.gram.diagonalIndex(i)] -= H(i, i) - h.dot(H.topLeftCorner(i, i).ldlt().solve(h));
+      EXPECT_FALSE(ldlt.factorize(g)) << i;
+      g = s.values;
+      g[s.gram.diagonalIndex(i)] = std::nan("");
+      EXPECT_FALSE(ldlt.factorize(g)) << i;
+    }
+    ASSERT_TRUE(ldlt.factorize(s.values));  // recovers after a failure
+    const Eigen::VectorXd rhs = Eigen::VectorXd::LinSpaced(n, 1.0, -1.0);
+    Eigen::VectorXd x = rhs;
+    ldlt.solveInPlace(x);
+    EXPECT_LE((H * x - rhs).norm(), 1e-8 * rhs.norm());
+  }
+}
+
+// Arrows whose band is not small stay on the sparse kernel: k shared variables coupled to every
+// other variable one at a time (in AMD order, the shared ones last: the leading block is
+// diagonal and the border is all the storage), and the same border on a random sparse pattern.
+TEST(SparseLdlt, PureArrowsWithABorderKeepSparseKernel) {
+  for (const int k : {1, 12}) {
+    const int n = 300;
+    JacobianPattern p;
+    int row = 0;
+    for (int i = 0; i < n - k; ++i)
+      for (int g = 0; g < k; ++g, ++row) {
+        p.add(row, i);
+        p.add(row, n - k + g);
+      }
+    const std::array<StackedJacobian::Block, 1> blocks = {StackedJacobian::Block{&p, row}};
+    const StackedJacobian J(blocks, n);
+    for (const bool amd : {false, true}) {
+      const SparseGram G(J, amd ? fillReducingOrdering(J) : std::vector<int>{});
+      SparseLdlt ldlt;
+      ldlt.analyze(n, G.colStart(), G.rowIndex());
+      EXPECT_FALSE(ldlt.isBanded()) << k << " " << amd;
+    }
+  }
+  RandomBlocks b = randomBlocks(400, 0, 288, 3, 4);
+  for (int r = 0; r < 40; ++r) b.p1.add(r, 288 + r % 12);
+  const std::array<StackedJacobian::Block, 1> blocks = {StackedJacobian::Block{&b.p1, 400}};
+  const StackedJacobian J(blocks, 300);
+  for (const bool amd : {false, true}) {
+    const SparseGram G(J, amd ? fillReducingOrdering(J) : std::vector<int>{});
+    SparseLdlt ldlt;
+    ldlt.analyze(300, G.colStart(), G.rowIndex());
+    EXPECT_FALSE(ldlt.isBanded()) << amd;
+  }
+}
+
+// The P_full shape: 80 slices x 12 joints (acceleration rows over three slices, per-slice
+// collision rows, substep rows over two slices) and 2 grasps x 6 variables last, coupled to the
+// joints of slices 20..60 and 60..79 by pose equalities at both ends and collision rows at every
+// held slice. Natural order is kept and the automatic choice is the bordered band, k = 12.
+TEST(SparseLdlt, AutomaticChoicePicksBorderedBandForPFullLikePattern) {
+  constexpr int kSlices = 80, kJoints = 12, kGrasps = 2, kGraspDof = 6;
+  const int m = kSlices * kJoints, n = m + kGrasps * kGraspDof;
+  const auto var = [](int t, int j) { return kJoints * t + j; };
+  JacobianPattern p;
+  int row = 0;
+  for (int t = 2; t < kSlices; ++t)
+    for (int j = 0; j < kJoints; ++j, ++row)
+      for (int dt = 0; dt < 3; ++dt) p.add(row, var(t - dt, j));
+  for (int t = 0; t < kSlices; ++t) {
+    for (int c = 0; c < 4; ++c, ++row) p.addBlock(row, 1, var(t, 0), kJoints);
+    if (t + 1 < kSlices)
+      for (int c = 0; c < 2; ++c, ++row) p.addBlock(row, 1, var(t, 0), 2 * kJoints);
+  }
+  const std::array<std::pair<int, int>, kGrasps> held = {std::pair{20, 60}, std::pair{60, 79}};
+  for (int g = 0; g < kGrasps; ++g) {
+    const int grasp = m + g * kGraspDof;
+    for (int t = held[g].first; t <= held[g].second; ++t) {
+      const bool end = t == held[g].first || t == held[g].second;
+      for (int c = 0; c < (end ? 6 : 2); ++c, ++row) {
+        p.addBlock(row, 1, var(t, 0), kJoints);
+        p.addBlock(row, 1, grasp, kGraspDof);
+      }
+    }
+  }
+  std::mt19937_64 rng(21);
+  std::normal_distribution<double> normal;
+  const Eigen::VectorXd v = Eigen::VectorXd::NullaryExpr(p.size(), [&] { return normal(rng); });
+  const std::array<StackedJacobian::Block, 1> blocks = {StackedJacobian::Block{&p, row}};
+  StackedJacobian J(blocks, n);
+  const std::array<const Eigen::VectorXd*, 1> values = {&v};
+  J.load(values);
+  const std::vector<int> order = fillReducingOrdering(J);
+  EXPECT_TRUE(std::is_sorted(order.begin(), order.end()));
+  BandedSystem s{SparseGram(J, order), {}};
+  s.values.resize(s.gram.nonZeros());
+  s.gram.assemble(J, Eigen::VectorXd::Ones(row), s.values);
+  for (int i = 0; i < n; ++i) s.values[s.gram.diagonalIndex(i)] += 1e-3;
+
+  SparseLdlt automatic;
+  automatic.analyze(n, s.gram.colStart(), s.gram.rowIndex());
+  EXPECT_EQ(automatic.bandwidth(), m + kGraspDof - 1 - var(20, 0));
+  EXPECT_TRUE(automatic.isBanded());
+  EXPECT_EQ(automatic.borderSize(), kGrasps * kGraspDof);
+  EXPECT_EQ(automatic.innerBandwidth(), 2 * kJoints);
+  const Eigen::VectorXd rhs = Eigen::VectorXd::LinSpaced(n, -1.0, 3.0);
+  const Eigen::VectorXd sparse = solveWith(s, LdltKernel::kSparse, rhs);
+  const Eigen::VectorXd banded = solveWith(s, LdltKernel::kBanded, rhs);
+  const Eigen::VectorXd dense = denseOf(s.gram, s.values).ldlt().solve(rhs);
+  EXPECT_LE((banded - dense).norm(), 1e-10 * dense.norm());
+  EXPECT_LE((sparse - dense).norm(), 1e-10 * dense.norm());
 }
 
 }  // namespace

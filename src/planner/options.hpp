@@ -44,9 +44,9 @@ struct PlannerOptions {
   bool use_rrt = true;  ///< P_RRT when P_full fails (--no-rrt disables)
   /// P_RRT's options; max_iterations per phase is --rrt-iterations (the deterministic budget).
   motion::RrtOptions rrt;
-  /// RRT-Connect iterations per phase when a part whose bounds failed before is tried again
-  /// (--rrt-retry-iterations): the retry comes when nothing else can be placed, so it gets the
-  /// larger budget (its time safety net grows in proportion).
+  /// RRT-Connect iterations per phase when a part whose bounds failed before (alone or in a
+  /// longer subgoal) is tried again (--rrt-retry-iterations): by then the shell has closed
+  /// around it, so it gets the larger budget (its time safety net grows in proportion).
   int rrt_retry_iterations = 10'000;
   /// The bounds' options; the planner's defaults differ from komo's in the budgets: restarts are
   /// counted (max_restarts) and t_max is a safety net.

@@ -92,6 +92,8 @@ struct Candidate {
   double psi = 0;
   int order = 0;  ///< breadth-first position
   bool known_failing = false;
+  /// A part of it failed before, alone or with others: P_RRT gets the retry budget.
+  bool retried = false;
   bool in_prefix = false;  ///< in B' (the epsilon rule's set)
 };
 
@@ -307,7 +309,10 @@ class Planner {
         if (act.kind == komo::ActionKind::kPlace) c.parts.push_back(act.part);
       }
       c.psi = stability_->evaluate(placed, c.parts);
-      for (const int p : c.parts) c.known_failing = c.known_failing || failing_[p];
+      for (const int p : c.parts) {
+        c.known_failing = c.known_failing || failing_[p];
+        c.retried = c.retried || last_failure_.count(p) > 0;
+      }
       out.push_back(std::move(c));
     }
     return out;
@@ -401,7 +406,7 @@ class Planner {
       spdlog::info("{}: P_full failed: {}", label, full.reason);
       if (options_.use_rrt) {
         motion::RrtOptions rrt_options = options_.rrt;
-        if (cand.known_failing && options_.rrt_retry_iterations > rrt_options.max_iterations) {
+        if (cand.retried && options_.rrt_retry_iterations > rrt_options.max_iterations) {
           rrt_options.t_max *= static_cast<double>(options_.rrt_retry_iterations) /
                                static_cast<double>(rrt_options.max_iterations);
           rrt_options.max_iterations = options_.rrt_retry_iterations;

@@ -287,16 +287,10 @@ struct BandedSystem {
   SparseGram gram;
   std::vector<double> values;
 };
-BandedSystem randomBandedSystem(int n, int width, double delta, std::uint64_t seed) {
-  std::mt19937_64 rng(seed);
+/// H = J^T J + delta I for pattern p (rows x n) with standard normal values, natural order.
+BandedSystem systemOf(const JacobianPattern& p, int rows, int n, double delta,
+                      std::mt19937_64& rng) {
   std::normal_distribution<double> normal;
-  JacobianPattern p;
-  const int rows = 2 * n;
-  for (int r = 0; r < rows; ++r) {
-    const int first = std::uniform_int_distribution<int>(0, std::max(0, n - width))(rng);
-    for (int k = 0; k < width && first + k < n; ++k)
-      if (k == 0 || rng() % 3 != 0) p.add(r, first + k);
-  }
   const Eigen::VectorXd v = Eigen::VectorXd::NullaryExpr(p.size(), [&] { return normal(rng); });
   const std::array<StackedJacobian::Block, 1> blocks = {StackedJacobian::Block{&p, rows}};
   StackedJacobian J(blocks, n);
@@ -307,6 +301,18 @@ BandedSystem randomBandedSystem(int n, int width, double delta, std::uint64_t se
   s.gram.assemble(J, Eigen::VectorXd::Ones(rows), s.values);
   for (int i = 0; i < n; ++i) s.values[s.gram.diagonalIndex(i)] += delta;
   return s;
+}
+
+BandedSystem randomBandedSystem(int n, int width, double delta, std::uint64_t seed) {
+  std::mt19937_64 rng(seed);
+  JacobianPattern p;
+  const int rows = 2 * n;
+  for (int r = 0; r < rows; ++r) {
+    const int first = std::uniform_int_distribution<int>(0, std::max(0, n - width))(rng);
+    for (int k = 0; k < width && first + k < n; ++k)
+      if (k == 0 || rng() % 3 != 0) p.add(r, first + k);
+  }
+  return systemOf(p, rows, n, delta, rng);
 }
 
 Eigen::VectorXd solveWith(const BandedSystem& s, LdltKernel kernel, const Eigen::VectorXd& rhs) {
@@ -388,7 +394,6 @@ TEST(SparseLdlt, ArrowPatternKeepsSparseKernel) {
 BandedSystem randomBorderedSystem(int m, int width, int k, int coupledFrom, double delta,
                                   std::uint64_t seed) {
   std::mt19937_64 rng(seed);
-  std::normal_distribution<double> normal;
   const int n = m + k;
   JacobianPattern p;
   int row = 0;
@@ -408,16 +413,7 @@ BandedSystem randomBorderedSystem(int m, int width, int k, int coupledFrom, doub
     }
   }
   for (int g = 0; g < k; ++g, ++row) p.add(row, m + g);
-  const Eigen::VectorXd v = Eigen::VectorXd::NullaryExpr(p.size(), [&] { return normal(rng); });
-  const std::array<StackedJacobian::Block, 1> blocks = {StackedJacobian::Block{&p, row}};
-  StackedJacobian J(blocks, n);
-  const std::array<const Eigen::VectorXd*, 1> values = {&v};
-  J.load(values);
-  BandedSystem s{SparseGram(J, {}), {}};
-  s.values.resize(s.gram.nonZeros());
-  s.gram.assemble(J, Eigen::VectorXd::Ones(row), s.values);
-  for (int i = 0; i < n; ++i) s.values[s.gram.diagonalIndex(i)] += delta;
-  return s;
+  return systemOf(p, row, n, delta, rng);
 }
 
 TEST(SparseLdlt, BorderedBandKernelMatchesSparseKernelAndDenseLdlt) {

@@ -132,15 +132,21 @@ TEST(SparseLdlt, SolvesSpdSystemsAndRejectsIndefiniteOnes) {
   EXPECT_FALSE(ldlt.factorize(g));
 }
 
-// Arrow structure (KOMO's grasp variables): every row couples one slice variable with the
-// shared variable 0. In natural order eliminating variable 0 first fills L completely.
-TEST(FillReducingOrdering, KeepsArrowStructureSparse) {
-  const int n = 200;
+// Rows i - 1 = 0 .. n - 2 couple variable i with the shared variable 0 (an arrow).
+JacobianPattern arrowPattern(int n) {
   JacobianPattern p;
   for (int i = 1; i < n; ++i) {
     p.add(i - 1, 0);
     p.add(i - 1, i);
   }
+  return p;
+}
+
+// Arrow structure (KOMO's grasp variables): every row couples one slice variable with the
+// shared variable 0. In natural order eliminating variable 0 first fills L completely.
+TEST(FillReducingOrdering, KeepsArrowStructureSparse) {
+  const int n = 200;
+  const JacobianPattern p = arrowPattern(n);
   const std::array<StackedJacobian::Block, 1> blocks = {StackedJacobian::Block{&p, n - 1}};
   const StackedJacobian J(blocks, n);
   SparseLdlt natural, ordered;
@@ -373,11 +379,7 @@ TEST(SparseLdlt, BandedKernelRejectsIndefiniteAndNonFiniteMatrices) {
 // the automatic choice stays sparse.
 TEST(SparseLdlt, ArrowPatternKeepsSparseKernel) {
   const int n = 200;
-  JacobianPattern p;
-  for (int i = 1; i < n; ++i) {
-    p.add(i - 1, 0);
-    p.add(i - 1, i);
-  }
+  const JacobianPattern p = arrowPattern(n);
   const std::array<StackedJacobian::Block, 1> blocks = {StackedJacobian::Block{&p, n - 1}};
   const StackedJacobian J(blocks, n);
   const SparseGram G(J, fillReducingOrdering(J));

@@ -835,11 +835,15 @@ std::string toText(const VerifyReport& r) {
     if (r.unstable_steps.empty()) {
       out += "stability: every placement step stands without temporary support\n";
     } else {
+      // The first steps (a whole shell can list hundreds; --json has them all).
+      constexpr std::size_t kListed = 20;
       out += fmt::format(
           "stability: {} placement step(s) would not stand without temporary "
-          "support:\n",
-          r.unstable_steps.size());
-      for (const UnstableStep& u : r.unstable_steps) {
+          "support{}:\n",
+          r.unstable_steps.size(),
+          r.unstable_steps.size() > kListed ? fmt::format(", the first {}", kListed) : "");
+      for (std::size_t i = 0; i < r.unstable_steps.size() && i < kListed; ++i) {
+        const UnstableStep& u = r.unstable_steps[i];
         std::string names;
         for (std::size_t k = 0; k < u.unbalanced.size() && k < 8; ++k)
           names += (k ? ", " : "") + u.unbalanced[k];
@@ -847,6 +851,9 @@ std::string toText(const VerifyReport& r) {
         out += fmt::format("  step {} t={:.4f} s after {}: imbalance {:.3g}, falling: {}\n", u.step,
                            u.t, u.part, u.objective, names);
       }
+      if (r.unstable_steps.size() > kListed)
+        out += fmt::format("  ... and {} more (all in the --json report)\n",
+                           r.unstable_steps.size() - kListed);
     }
   }
   return out;

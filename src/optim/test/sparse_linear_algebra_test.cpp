@@ -293,15 +293,21 @@ struct BandedSystem {
   SparseGram gram;
   std::vector<double> values;
 };
-/// H = J^T J + delta I for pattern p (rows x n) with standard normal values, natural order.
-BandedSystem systemOf(const JacobianPattern& p, int rows, int n, double delta,
-                      std::mt19937_64& rng) {
+/// J of pattern p (rows x n) with standard normal values.
+StackedJacobian randomJacobian(const JacobianPattern& p, int rows, int n, std::mt19937_64& rng) {
   std::normal_distribution<double> normal;
   const Eigen::VectorXd v = Eigen::VectorXd::NullaryExpr(p.size(), [&] { return normal(rng); });
   const std::array<StackedJacobian::Block, 1> blocks = {StackedJacobian::Block{&p, rows}};
   StackedJacobian J(blocks, n);
   const std::array<const Eigen::VectorXd*, 1> values = {&v};
   J.load(values);
+  return J;
+}
+
+/// H = J^T J + delta I for pattern p (rows x n) with standard normal values, natural order.
+BandedSystem systemOf(const JacobianPattern& p, int rows, int n, double delta,
+                      std::mt19937_64& rng) {
+  const StackedJacobian J = randomJacobian(p, rows, n, rng);
   BandedSystem s{SparseGram(J, {}), {}};
   s.values.resize(s.gram.nonZeros());
   s.gram.assemble(J, Eigen::VectorXd::Ones(rows), s.values);
@@ -554,12 +560,7 @@ TEST(SparseLdlt, AutomaticChoicePicksBorderedBandForPFullLikePattern) {
     }
   }
   std::mt19937_64 rng(21);
-  std::normal_distribution<double> normal;
-  const Eigen::VectorXd v = Eigen::VectorXd::NullaryExpr(p.size(), [&] { return normal(rng); });
-  const std::array<StackedJacobian::Block, 1> blocks = {StackedJacobian::Block{&p, row}};
-  StackedJacobian J(blocks, n);
-  const std::array<const Eigen::VectorXd*, 1> values = {&v};
-  J.load(values);
+  const StackedJacobian J = randomJacobian(p, row, n, rng);
   const std::vector<int> order = fillReducingOrdering(J);
   EXPECT_TRUE(std::is_sorted(order.begin(), order.end()));
   BandedSystem s{SparseGram(J, order), {}};

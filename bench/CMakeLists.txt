@@ -15,6 +15,7 @@ foreach(source ${bench_sources})
   target_link_libraries(${name} PRIVATE ${bench_modules} PkgConfig::BULLET fcl
                                         benchmark::benchmark_main)
   target_compile_definitions(${name} PRIVATE BAUSTELLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  baustelle_use_pch(${name})
   if(BAUSTELLE_CHOLMOD_LIBRARY)
     target_include_directories(${name} SYSTEM PRIVATE /usr/include/suitesparse)
     target_link_libraries(${name} PRIVATE ${BAUSTELLE_CHOLMOD_LIBRARY})

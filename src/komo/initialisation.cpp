@@ -539,8 +539,25 @@ Eigen::VectorXd initialiseFull(KomoProblem& full, const Solution& seq) {
   }
   const int K = static_cast<int>(seq.skeleton.size());
   std::array<Keyframes, kNumRobots> keys;
+  // The mobile robot keeps P_seq's configuration only at the switches of its own actions, while
+  // it holds a part, and at the ends: at the crane's switches it is on its way, and P_seq's
+  // in-between configurations (collision-free themselves) would pull its arm across the placed
+  // parts from its last placement towards the handover.
+  const auto mobileBusy = [&](int slice) {
+    for (const PartSchedule& p : full.schedule())
+      if (slice >= full.actionSlice(p.handover) && slice <= full.actionSlice(p.place)) return true;
+    return false;
+  };
   for (int r = 0; r < kNumRobots; ++r)
-    for (int k = 0; k <= K; ++k) keys[r][k * n] = Keyframe{seq.q[r][k], 0};
+    for (int k = 0; k <= K; ++k) {
+      const bool crane_switch = k > 0 && k < K && (seq.skeleton[k - 1].kind == ActionKind::kPick ||
+                                                   seq.skeleton[k - 1].kind == ActionKind::kLiftUp);
+      if (r == kMobile && crane_switch && !mobileBusy(k * n)) continue;
+      keys[r][k * n] = Keyframe{seq.q[r][k], 0};
+    }
+  // After a placement the arm first backs out along itself, in line, before the base travels.
+  if (full.start().mobile_released && std::next(keys[kMobile].begin())->first > n / 2 + 1)
+    keys[kMobile][n / 2] = Keyframe{backAlongTool(scene, seq.q[kMobile][0], kInLineApproach), 0};
   // Zero velocity at the switches: the slice before a switch repeats it.
   const auto hold = [&](int robot, int s) { keys[robot][s - 1] = Keyframe{keys[robot][s].q, 0}; };
   for (int k = 0; k < K; ++k) {

@@ -140,6 +140,9 @@ void addPlanCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--rrt-retry-iterations", a->options.rrt_retry_iterations,
                   "RRT-Connect iterations per phase when a part that failed before is retried")
       ->capture_default_str();
+  cmd->add_option("--retry-restarts", a->options.retry_restarts,
+                  "P_pose and P_seq restarts when a part that failed before is retried")
+      ->capture_default_str();
   cmd->add_option("--rrt-resolution", a->options.rrt.resolution,
                   "m of tool travel between checked states in P_RRT")
       ->capture_default_str();

@@ -523,6 +523,50 @@ void addCraneTransits(KomoProblem& full, const Solution& seq, Keyframes& keys) {
   for (auto& [slice, key] : added) keys[slice] = std::move(key);
 }
 
+// Detours of the mobile robot: where the straight joint-space path between two keyframes runs its
+// bodies into the static world (the base across the feet of the shell, the arm through a wall),
+// a via keyframe halfway, with the base moved sideways, routes it around. The offsets are tried
+// nearest first on both sides; the first whose two halves are clear wins, else nothing changes.
+void addMobileDetours(KomoProblem& full, Keyframes& keys) {
+  const Scene& scene = full.scene();
+  const RobotModel& m = scene.model(kMobile);
+  constexpr double kMinTravel = 1.0;  // m of base travel below which nothing is changed
+  constexpr int kSamples = 10;        // configurations checked per straight piece
+  constexpr std::array<double, 5> kOffsets = {1.5, 3.0, 4.5, 6.0, 8.0};  // m, sideways
+  const double clearance = 0.5 * full.options().robot_margin;
+  const auto clear = [&](const Eigen::VectorXd& a, const Eigen::VectorXd& b) {
+    for (int i = 1; i < kSamples; ++i) {
+      const double u = static_cast<double>(i) / kSamples;
+      if (mobileClearance(scene, a + u * (b - a), {}, -1, clearance) < clearance) return false;
+    }
+    return true;
+  };
+  std::vector<std::pair<int, Keyframe>> added;
+  for (auto hi = std::next(keys.begin()); hi != keys.end(); ++hi) {
+    const auto lo = std::prev(hi);
+    const int d = hi->first - lo->first;
+    // The retreat from a just-released part starts in contact: its own keyframe handles it.
+    if (d < 4 || (lo->first == 0 && full.start().mobile_released)) continue;
+    const Eigen::VectorXd &qa = lo->second.q, &qb = hi->second.q;
+    const Eigen::Vector2d travel = (qb - qa).head<2>();
+    if (travel.norm() < kMinTravel || clear(qa, qb)) continue;
+    const Eigen::Vector2d side(-travel.y() / travel.norm(), travel.x() / travel.norm());
+    for (const double offset : kOffsets) {
+      bool found = false;
+      for (const double sign : {1.0, -1.0}) {
+        Eigen::VectorXd via = 0.5 * (qa + qb);
+        via.head<2>() += sign * offset * side;
+        if (!clampInto(m, via) || !clear(qa, via) || !clear(via, qb)) continue;
+        added.push_back({lo->first + d / 2, Keyframe{via, 0}});
+        found = true;
+        break;
+      }
+      if (found) break;
+    }
+  }
+  for (auto& [slice, key] : added) keys[slice] = std::move(key);
+}
+
 }  // namespace
 
 Eigen::VectorXd initialiseFull(KomoProblem& full, const Solution& seq) {
@@ -636,6 +680,7 @@ Eigen::VectorXd initialiseFull(KomoProblem& full, const Solution& seq) {
     }
   }
   addCraneTransits(full, seq, keys[kCrane]);
+  addMobileDetours(full, keys[kMobile]);
   for (int r = 0; r < kNumRobots; ++r) interpolateKeyframes(full, r, keys[r], S, x);
   return x;
 }

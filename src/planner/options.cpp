@@ -34,6 +34,7 @@ nlohmann::json toJson(const PlannerOptions& o) {
           {"t_max_full", o.bound.t_max_full},
           {"rrt_iterations", o.rrt.max_iterations},
           {"rrt_retry_iterations", o.rrt_retry_iterations},
+          {"retry_restarts", o.retry_restarts},
           {"rrt_resolution", o.rrt.resolution}};
 }
 
@@ -76,6 +77,7 @@ PlannerOptions optionsFromJson(const nlohmann::json& j, const std::string& file)
   read(j, "t_max_full", o.bound.t_max_full, file);
   read(j, "rrt_iterations", o.rrt.max_iterations, file);
   read(j, "rrt_retry_iterations", o.rrt_retry_iterations, file);
+  read(j, "retry_restarts", o.retry_restarts, file);
   read(j, "rrt_resolution", o.rrt.resolution, file);
   try {
     validate(o);
@@ -107,6 +109,7 @@ void validate(const PlannerOptions& o) {
   if (o.rrt.max_iterations < 1) bad("--rrt-iterations", o.rrt.max_iterations, "must be >= 1");
   if (o.rrt_retry_iterations < 1)
     bad("--rrt-retry-iterations", o.rrt_retry_iterations, "must be >= 1");
+  if (o.retry_restarts < 0) bad("--retry-restarts", o.retry_restarts, "must be >= 0");
   if (!(o.rrt.resolution > 0)) bad("--rrt-resolution", o.rrt.resolution, "must be > 0");
 }
 

@@ -48,6 +48,9 @@ struct PlannerOptions {
   /// longer subgoal) is tried again (--rrt-retry-iterations): by then the shell has closed
   /// around it, so it gets the larger budget (its time safety net grows in proportion).
   int rrt_retry_iterations = 10'000;
+  /// P_pose and P_seq restarts when such a part is tried again (--retry-restarts): its grasp
+  /// and base position may now be boxed in by its neighbours (the restarts draw new ones).
+  int retry_restarts = 64;
   /// The bounds' options; the planner's defaults differ from komo's in the budgets: restarts are
   /// counted (max_restarts) and t_max is a safety net.
   komo::BoundOptions bound = defaultBoundOptions();
@@ -60,7 +63,7 @@ struct PlannerOptions {
 /// Options as JSON, keys named after the CLI flags ("psi", "n_max", "expansions",
 /// "min_candidates", "epsilon", "max_candidates", "rrt", "part_scale", "n_t", "phase_duration",
 /// "max_restarts", "t_max_pose", "t_max_seq", "t_max_full", "rrt_iterations",
-/// "rrt_retry_iterations", "rrt_resolution").
+/// "rrt_retry_iterations", "retry_restarts", "rrt_resolution").
 nlohmann::json toJson(const PlannerOptions& options);
 
 /// The inverse of toJson; missing keys keep their defaults. Throws InputError(file, "options.KEY",

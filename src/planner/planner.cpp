@@ -377,16 +377,21 @@ class Planner {
                                                 cand.parts, scene_options_);
       const std::string label = fmt::format("{}", fmt::join(idsOf(cand.parts), ","));
 
-      const komo::BoundResult pose =
-          komo::solvePose(scene, cand.skeleton, start, options_.bound, rng);
+      komo::BoundOptions bound = options_.bound;
+      if (cand.retried && options_.retry_restarts > bound.max_restarts) {
+        const double more = (options_.retry_restarts + 1.0) / (bound.max_restarts + 1.0);
+        bound.t_max_pose *= more;
+        bound.t_max_seq *= more;
+        bound.max_restarts = options_.retry_restarts;
+      }
+      const komo::BoundResult pose = komo::solvePose(scene, cand.skeleton, start, bound, rng);
       counts.pose.add(pose);
       if (!pose.feasible) {
         fail(cand, "P_pose: " + pose.reason);
         spdlog::info("{}: P_pose failed: {}", label, pose.reason);
         continue;
       }
-      const komo::BoundResult seq =
-          komo::solveSequence(scene, cand.skeleton, start, options_.bound, rng);
+      const komo::BoundResult seq = komo::solveSequence(scene, cand.skeleton, start, bound, rng);
       counts.seq.add(seq);
       if (!seq.feasible) {
         fail(cand, "P_seq: " + seq.reason);

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include "fixture.hpp"
+#include "komo/bounds.hpp"
+#include "komo/skeleton.hpp"
 #include "robot/data.hpp"
 #include "robot/kinematics.hpp"
 
@@ -77,6 +79,44 @@ TEST(Initialisation, GraspChoiceTouchesThePartAtItsTarget) {
                                     X_WG * r.X_HS_tool, scene.part_shape[part], X_WP)
                          .distance;
     EXPECT_NEAR(d, 0.0, 1e-6) << part;
+  }
+}
+
+// P_full's initialisation carries the part over the placed structure rather than through it: with
+// the lower half of the shell built, no crane body and no held part penetrates a static object
+// anywhere in the initial path, and somewhere the hook does pass above a placed part.
+TEST(Initialisation, FullCraneTravelsAboveThePlacedParts) {
+  const auto& w = test::pavilion();
+  for (const int part : {150, 200}) {
+    const double z = w.design.parts[part].X_WP.translation().z();
+    std::vector<int> placed;
+    for (int p = 0; p < static_cast<int>(w.design.parts.size()); ++p)
+      if (p != part && w.design.parts[p].X_WP.translation().z() < z - 0.5) placed.push_back(p);
+    const Scene scene = test::sceneFor(w, {part}, placed);
+    const Skeleton skeleton = sequentialSkeleton({part});
+    const StartState start = siteStartState(w.layout);
+    BoundOptions options;
+    std::mt19937_64 rng(1);
+    const BoundResult seq = solveSequence(scene, skeleton, start, options, rng);
+    ASSERT_TRUE(seq.feasible) << part << ": " << seq.reason;
+    KomoProblem full(scene, skeleton, start, BoundKind::kFull, options.komo);
+    const Eigen::VectorXd x = initialiseFull(full, seq.solution);
+    for (const KomoProblem::Violation& v : full.violations(x, 0.0)) {
+      const bool crane = v.name.find("collision crane") != std::string::npos ||
+                         v.name.find("(held)") != std::string::npos;
+      EXPECT_FALSE(crane && v.name.find("(placed)") != std::string::npos) << part << ": " << v.name;
+    }
+    bool above = false;
+    for (int t = 1; t < full.numSlices() && !above; ++t) {
+      const Vec3 h = toolPose(scene, kCrane, full.configuration(x, t, kCrane)).translation();
+      for (const int p : placed) {
+        const Aabb box = boundingBox(scene.part_shape[p], scene.X_WP_target[p]);
+        if ((h.head<2>().array() >= box.lo.head<2>().array()).all() &&
+            (h.head<2>().array() <= box.hi.head<2>().array()).all() && h.z() > box.hi.z())
+          above = true;
+      }
+    }
+    EXPECT_TRUE(above) << part;
   }
 }
 

@@ -101,9 +101,10 @@ double minCrossDistance(const Scene& scene, const Solution& sol, int sub) {
 }
 
 // The foot part P371: its handover phase (3, slices 2 -> 3) sweeps the held part about 14 m
-// low over the ground. A slotted wall (two boxes of 12 m height leaving a 3 m slot, which the
+// low over the ground. A slotted wall (two boxes of 15 m height leaving a 3 m slot, which the
 // straight sweep misses) stands across the middle of that sweep; the switch configurations stay
-// clear of it (checked).
+// clear of it (checked). 15 m is above the hook's highest point (14 m, the hoist's limit) and
+// below the trolley, so the crane cannot lift the part over the wall: only the slot is a way.
 Case makeSlottedWallCase() {
   Case c = footCase();
   const Solution& s = c.seq.solution;
@@ -119,7 +120,7 @@ Case makeSlottedWallCase() {
   t.z() = 0;
   t.normalize();
   const Vec3 n(-t.y(), t.x(), 0);
-  const double height = 12.0;
+  const double height = 15.0;
   const auto wall = [&](double n0, double n1, const std::string& name) {
     Pose X = Pose::Identity();
     X.linear().col(0) = t;

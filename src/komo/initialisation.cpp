@@ -461,60 +461,82 @@ double hoistForHeight(const Scene& scene, double z_W) {
                     std::max(c.hoist_lo, c.hoist_hi));
 }
 
-// Transit keyframes of the crane: a horizontal move of the hook between two keyframes is split
-// into rise, travel at a clearance height and descent. A joint-space straight line lets the hook
-// (and the part below it) sweep low through the placed structure: a local minimum P_full seldom
-// leaves (most of its failures were the hook against a placed part halfway to the handover).
-// The clearance height is the top of every static object under the hook's path (its xy swept by
-// the held part's radius) plus the part's depth below the hook and a margin.
-void addCraneTransits(KomoProblem& full, const Solution& seq, Keyframes& keys) {
+// The height the crane's hook travels at from qa (at slice a) to qb (at slice b): the top of every
+// static object under the hook's path (its xy swept by the held part's radius) plus the part's
+// depth below the hook and a margin, and at least the higher end.
+double transitHeight(const KomoProblem& full, const Solution& seq, const Eigen::VectorXd& qa, int a,
+                     const Eigen::VectorXd& qb, int b) {
   const Scene& scene = full.scene();
-  constexpr double kMinTravel = 1.0;  // m of hook travel in xy below which nothing is added
   constexpr double kClearance = 0.3;  // m above the margins
   constexpr int kSamples = 12;        // hook positions checked along the travel
   const double margin = full.options().part_margin + kClearance;
+  const Pose Xa = toolPose(scene, kCrane, qa), Xb = toolPose(scene, kCrane, qb);
+  // The part the crane holds on this segment, if any: its radius about the hook's vertical and
+  // its depth below the hook.
+  double radius = 0.3, depth = 0.0;
+  for (const PartSchedule& p : full.schedule()) {
+    if (a < full.actionSlice(p.pick) || b > full.actionSlice(p.handover)) continue;
+    for (const Solution::Grasp& g : seq.grasps) {
+      if (g.part != p.part || g.robot != kCrane) continue;
+      const Pose X_WP = Xa * g.X_HP;
+      for (const Vec3& v : scene.polytope(p.part).vertices) {
+        const Vec3 w = X_WP * v - Xa.translation();
+        radius = std::max(radius, w.head<2>().norm());
+        depth = std::max(depth, -w.z());
+      }
+    }
+  }
+  double z_top = std::max(Xa.translation().z(), Xb.translation().z());
+  for (int i = 0; i <= kSamples; ++i) {
+    const double u = static_cast<double>(i) / kSamples;
+    const Vec3 h = toolPose(scene, kCrane, qa + u * (qb - qa)).translation();
+    for (const StaticObject& o : scene.statics) {
+      if (o.robot >= 0) continue;
+      const double dx = std::max({o.box.lo.x() - h.x(), 0.0, h.x() - o.box.hi.x()});
+      const double dy = std::max({o.box.lo.y() - h.y(), 0.0, h.y() - o.box.hi.y()});
+      if (dx * dx + dy * dy > (radius + margin) * (radius + margin)) continue;
+      z_top = std::max(z_top, o.box.hi.z() + depth + margin);
+    }
+  }
+  return z_top;
+}
+
+// Transit keyframes of the crane: a horizontal move of the hook between two keyframes is split
+// into rise, travel at the transit height and descent. A joint-space straight line lets the hook
+// (and the part below it) sweep low through the placed structure: a local minimum P_full seldom
+// leaves (most of its failures were the hook against a placed part halfway to the handover).
+// The end of a lift is raised to the next travel's height first: P_seq leaves it just above the
+// lift margin, often beside the structure, and only its lower bound matters.
+void addCraneTransits(KomoProblem& full, const Solution& seq, Keyframes& keys) {
+  const Scene& scene = full.scene();
+  constexpr double kMinTravel = 1.0;  // m of hook travel in xy below which nothing is added
+  const auto travel = [&](const Eigen::VectorXd& qa, const Eigen::VectorXd& qb) {
+    const Vec3 d =
+        toolPose(scene, kCrane, qa).translation() - toolPose(scene, kCrane, qb).translation();
+    return d.head<2>().norm();
+  };
+  for (const PartSchedule& p : full.schedule()) {
+    if (p.lift < 0) continue;
+    const auto lift = keys.find(full.actionSlice(p.lift));
+    if (lift == keys.end() || std::next(lift) == keys.end()) continue;
+    const auto next = std::next(lift);
+    if (travel(lift->second.q, next->second.q) < kMinTravel) continue;
+    const double z =
+        transitHeight(full, seq, lift->second.q, lift->first, next->second.q, next->first);
+    lift->second.q[2] = std::max(lift->second.q[2], hoistForHeight(scene, z));
+  }
   std::vector<std::pair<int, Keyframe>> added;
   for (auto hi = std::next(keys.begin()); hi != keys.end(); ++hi) {
     const auto lo = std::prev(hi);
     const int d = hi->first - lo->first;
     if (d < 6) continue;
     const Eigen::VectorXd &qa = lo->second.q, &qb = hi->second.q;
-    const Pose Xa = toolPose(scene, kCrane, qa), Xb = toolPose(scene, kCrane, qb);
-    if ((Xa.translation() - Xb.translation()).head<2>().norm() < kMinTravel) continue;
-    // The part the crane holds on this segment, if any: its radius about the hook's vertical and
-    // its depth below the hook.
-    double radius = 0.3, depth = 0.0;
-    for (const PartSchedule& p : full.schedule()) {
-      const int s_pick = full.actionSlice(p.pick), s_ho = full.actionSlice(p.handover);
-      if (lo->first < s_pick || hi->first > s_ho) continue;
-      for (const Solution::Grasp& g : seq.grasps) {
-        if (g.part != p.part || g.robot != kCrane) continue;
-        const ConvexPolytope& poly = scene.polytope(p.part);
-        const Pose X_WP = Xa * g.X_HP;
-        for (const Vec3& v : poly.vertices) {
-          const Vec3 w = X_WP * v - Xa.translation();
-          radius = std::max(radius, w.head<2>().norm());
-          depth = std::max(depth, -w.z());
-        }
-      }
-    }
-    double z_top = std::max(Xa.translation().z(), Xb.translation().z());
-    for (int i = 0; i <= kSamples; ++i) {
-      const double u = static_cast<double>(i) / kSamples;
-      const Eigen::VectorXd q = qa + u * (qb - qa);
-      const Vec3 h = toolPose(scene, kCrane, q).translation();
-      for (const StaticObject& o : scene.statics) {
-        if (o.robot >= 0) continue;
-        const double dx = std::max({o.box.lo.x() - h.x(), 0.0, h.x() - o.box.hi.x()});
-        const double dy = std::max({o.box.lo.y() - h.y(), 0.0, h.y() - o.box.hi.y()});
-        if (dx * dx + dy * dy > (radius + margin) * (radius + margin)) continue;
-        z_top = std::max(z_top, o.box.hi.z() + depth + margin);
-      }
-    }
-    const double hoist = hoistForHeight(scene, z_top);
+    if (travel(qa, qb) < kMinTravel) continue;
+    const double hoist =
+        hoistForHeight(scene, transitHeight(full, seq, qa, lo->first, qb, hi->first));
     Eigen::VectorXd q_rise = qa, q_fall = qb;
-    q_rise[2] = hoist;
-    q_fall[2] = hoist;
+    q_rise[2] = std::max(qa[2], hoist);
+    q_fall[2] = std::max(qb[2], hoist);
     const int quarter = std::max(1, d / 4);
     added.push_back({lo->first + quarter, Keyframe{q_rise, 0}});
     added.push_back({hi->first - quarter, Keyframe{q_fall, 0}});
@@ -594,8 +616,9 @@ Eigen::VectorXd initialiseFull(KomoProblem& full, const Solution& seq) {
   };
   for (int r = 0; r < kNumRobots; ++r)
     for (int k = 0; k <= K; ++k) {
-      const bool crane_switch = k > 0 && k < K && (seq.skeleton[k - 1].kind == ActionKind::kPick ||
-                                                   seq.skeleton[k - 1].kind == ActionKind::kLiftUp);
+      const bool crane_switch = k > 0 && k < K &&
+                                (seq.skeleton[k - 1].kind == ActionKind::kPick ||
+                                 seq.skeleton[k - 1].kind == ActionKind::kLiftUp);
       if (r == kMobile && crane_switch && !mobileBusy(k * n)) continue;
       keys[r][k * n] = Keyframe{seq.q[r][k], 0};
     }

@@ -254,8 +254,14 @@ std::vector<int> fillReducingOrdering(const StackedJacobian& J) {
   const std::vector<int> identity = identityOrder(n);
   const UpperPattern natural = gramPatternOf(J, columnEntriesOf(J), identity, identity);
   SparseLdlt ldlt;
-  ldlt.analyze(n, natural.colStart, natural.rowIndex, LdltKernel::kSparse);
+  ldlt.analyze(n, natural.colStart, natural.rowIndex, LdltKernel::kAutomatic);
   const int naturalFill = ldlt.factorNonZeros();
+  // Band storage of the natural order when the (bordered) banded kernel takes it, else 0.
+  const std::int64_t bandStorage =
+      ldlt.isBanded()
+          ? static_cast<std::int64_t>(n - ldlt.borderSize()) * (ldlt.innerBandwidth() + 1) +
+                static_cast<std::int64_t>(ldlt.borderSize()) * n
+          : 0;
 
   using SpMat = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
   const int nnz = static_cast<int>(natural.rowIndex.size());
@@ -274,6 +280,12 @@ std::vector<int> fillReducingOrdering(const StackedJacobian& J) {
 
   const UpperPattern permuted = permutedPattern(natural, newIndex);
   ldlt.analyze(n, permuted.colStart, permuted.rowIndex, LdltKernel::kSparse);
+  // The banded kernel does about 3x the sparse kernel's work per unit time (bench/optim_bench
+  // PFull: 35.8k band entries in 153 us, 23k sparse fill in 384 us), so a banded natural order
+  // wins unless AMD's sparse factor is less than half its band storage (P_full: 46k band
+  // entries against an AMD fill of 29k; before this rule AMD won by fill and P_full ran sparse).
+  const std::int64_t amdSize = static_cast<std::int64_t>(ldlt.factorNonZeros()) + n;
+  if (bandStorage > 0 && bandStorage <= 2 * amdSize) return identity;
   if (ldlt.factorNonZeros() < naturalFill) return newIndex;
   return identity;
 }

@@ -80,8 +80,9 @@ class SparseGram {
   std::vector<int> diagonal_, entryA_, entryB_;
 };
 
-/// A fill-reducing permutation for the Gram pattern of J: AMD (Eigen::AMDOrdering) or the
-/// natural order, whichever gives fewer nonzeros in L (banded matrices often prefer natural).
+/// A fill-reducing permutation for the Gram pattern of J: the natural order when SparseLdlt's
+/// (bordered) banded kernel takes it and its band storage is at most twice the fill of AMD
+/// (Eigen::AMDOrdering) in L, else AMD or natural, whichever gives fewer nonzeros in L.
 /// Returns newIndex (see SparseGram).
 std::vector<int> fillReducingOrdering(const StackedJacobian& J);
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <memory>
 #include <random>
@@ -139,12 +140,15 @@ class Planner {
     stability_model_ = makeStabilityModel(design_);
     stability_ = std::make_unique<StabilityBound>(stability_model_, options.psi);
     failing_.assign(design_.size(), 0);
+    retry_at_.assign(design_.size(), 0);
+    tenure_.assign(design_.size(), 0);
     for (const auto* list : {&layout_.reach.stock_unreachable, &layout_.reach.handover_unreachable,
                              &layout_.reach.target_unreachable})
       for (const std::string& id : *list) {
         const int p = design_.indexOf(id);
         if (p >= 0) {
           failing_[p] = 1;
+          retry_at_[p] = kNever;
           last_failure_[p] = "outside the robots' reach (site reach check)";
         }
       }
@@ -310,7 +314,7 @@ class Planner {
       }
       c.psi = stability_->evaluate(placed, c.parts);
       for (const int p : c.parts) {
-        c.known_failing = c.known_failing || failing_[p];
+        c.known_failing = c.known_failing || (failing_[p] && subgoal_ < retry_at_[p]);
         c.retried = c.retried || last_failure_.count(p) > 0;
       }
       out.push_back(std::move(c));
@@ -341,12 +345,13 @@ class Planner {
 
   Attempt attempt(int subgoal, int n_h, SubgoalCounts& counts) {
     Attempt a;
+    subgoal_ = subgoal;
     const Clock::time_point t_logic = Clock::now();
     std::vector<Candidate> all = candidates(n_h, a);
     const std::size_t prefix = epsilonPrefix(all);
     // Rank B' by psi (then breadth-first order); at n_h = 1 the rest follows so that every
     // supported part is tried before the run gives up. Candidates with a part whose bounds
-    // failed before go after all others (they are retried only when nothing else works).
+    // failed recently go after all others (see fail()).
     auto better = [](const Candidate& x, const Candidate& y) {
       if (x.psi != y.psi) return x.psi < y.psi;
       return x.order < y.order;
@@ -437,10 +442,15 @@ class Planner {
 
   void fail(const Candidate& cand, const std::string& reason) {
     // A single-part candidate's failure is that part's; a longer one's is only recorded for
-    // parts with no reason yet (the horizon is shortened and they are tried alone).
+    // parts with no reason yet (the horizon is shortened and they are tried alone). A failed
+    // part goes after all others for a while (4 subgoals, doubling with every failure), then
+    // ranks normally again: tried only at the very end, its neighbours would by then have closed
+    // in on it, and many failures are a local minimum that a changed start avoids.
     for (const int p : cand.parts) {
       if (cand.parts.size() == 1) {
         failing_[p] = 1;
+        tenure_[p] = tenure_[p] == 0 ? kFirstTenure : 2 * tenure_[p];
+        if (retry_at_[p] != kNever) retry_at_[p] = subgoal_ + tenure_[p];
         last_failure_[p] = reason;
       } else if (!last_failure_.count(p)) {
         last_failure_[p] = reason;
@@ -519,8 +529,11 @@ class Planner {
   nlohmann::json plannerState(int n_h, int successes) const {
     nlohmann::json failing = nlohmann::json::array();
     for (const auto& [p, reason] : last_failure_)
-      failing.push_back(
-          {{"part", design_.parts[p].id}, {"reason", reason}, {"failing", failing_[p] != 0}});
+      failing.push_back({{"part", design_.parts[p].id},
+                         {"reason", reason},
+                         {"failing", failing_[p] != 0},
+                         {"retry_at", retry_at_[p] == kNever ? -1 : retry_at_[p]},
+                         {"tenure", tenure_[p]}});
     return {{"n_h", n_h}, {"successes_in_row", successes}, {"failures", failing}};
   }
 
@@ -530,6 +543,9 @@ class Planner {
       if (p < 0) continue;
       last_failure_[p] = f.value("reason", "");
       failing_[p] = f.value("failing", false) ? 1 : 0;
+      const int retry_at = f.value("retry_at", -1);
+      retry_at_[p] = retry_at < 0 ? kNever : retry_at;
+      tenure_[p] = f.value("tenure", 0);
     }
   }
 
@@ -589,7 +605,12 @@ class Planner {
   StabilityModel stability_model_;
   std::unique_ptr<StabilityBound> stability_;
   std::vector<char> placed_;
+  static constexpr int kNever = std::numeric_limits<int>::max();
+  static constexpr int kFirstTenure = 4;
   std::vector<char> failing_;
+  std::vector<int> retry_at_;  ///< subgoal from which a failed part ranks normally again
+  std::vector<int> tenure_;    ///< subgoals it waited after its last failure
+  int subgoal_ = 0;            ///< the subgoal being attempted
   std::map<int, std::string> last_failure_;
   Eigen::VectorXd last_crane_, last_mobile_;
 };

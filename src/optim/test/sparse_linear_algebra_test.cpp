@@ -202,14 +202,19 @@ Eigen::MatrixXd referenceGramInAssemblyOrder(const StackedJacobian& J, const Eig
   return G;
 }
 
-/// fillReducingOrdering as first written: the brute-force pattern, Eigen's AMD on its full
-/// symmetric matrix, natural order unless AMD's factor is strictly smaller.
+/// fillReducingOrdering's rule on the brute-force pattern: Eigen's AMD on its full symmetric
+/// matrix; the natural order when the banded kernel takes it with band storage at most twice
+/// AMD's factor, else natural unless AMD's factor is strictly smaller.
 std::vector<int> referenceOrdering(const StackedJacobian& J) {
   const int n = J.cols();
   const ReferencePattern natural = referencePattern(J, {});
   SparseLdlt ldlt;
   ldlt.analyze(n, natural.colStart, natural.rowIndex);
   const int naturalFill = ldlt.factorNonZeros();
+  const long band = ldlt.isBanded()
+                        ? static_cast<long>(n - ldlt.borderSize()) * (ldlt.innerBandwidth() + 1) +
+                              static_cast<long>(ldlt.borderSize()) * n
+                        : 0;
   using SpMat = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
   const int nnz = static_cast<int>(natural.rowIndex.size());
   std::vector<double> ones(nnz, 1.0);
@@ -222,7 +227,11 @@ std::vector<int> referenceOrdering(const StackedJacobian& J) {
   std::vector<int> newIndex(n);
   for (int k = 0; k < n; ++k) newIndex[pinv.indices()[k]] = k;
   const ReferencePattern permuted = referencePattern(J, newIndex);
-  ldlt.analyze(n, permuted.colStart, permuted.rowIndex);
+  ldlt.analyze(n, permuted.colStart, permuted.rowIndex, LdltKernel::kSparse);
+  if (band > 0 && band <= 2 * (static_cast<long>(ldlt.factorNonZeros()) + n)) {
+    std::iota(newIndex.begin(), newIndex.end(), 0);
+    return newIndex;
+  }
   if (ldlt.factorNonZeros() < naturalFill) return newIndex;
   std::iota(newIndex.begin(), newIndex.end(), 0);
   return newIndex;

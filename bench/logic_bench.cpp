@@ -9,6 +9,7 @@
 
 #include <benchmark/benchmark.h>
 
+#include <fmt/format.h>
 #include <random>
 
 #include "logic/construction.hpp"
@@ -51,7 +52,7 @@ ConstructionSpec pavilionLikeSpec() {
 
 struct Fixture {
   Domain domain =
-      parseDomainFile(std::string(BAUSTELLE_SOURCE_DIR) + "/" + kConstructionDomainPath);
+      parseDomainFile(fmt::format("{}/{}", BAUSTELLE_SOURCE_DIR, kConstructionDomainPath));
   ConstructionSpec spec = pavilionLikeSpec();
   GroundTask task = groundTask(domain, constructionProblem(spec));
   ConstructionIndex index = constructionIndex(task, spec);

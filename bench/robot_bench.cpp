@@ -4,6 +4,7 @@
 #include <string>
 
 #include <benchmark/benchmark.h>
+#include <fmt/format.h>
 
 #include "robot/data.hpp"
 #include "robot/jacobian.hpp"
@@ -19,7 +20,7 @@ namespace {
 using namespace baustelle;
 
 std::string robotPath(const std::string& name) {
-  return std::string(BAUSTELLE_SOURCE_DIR) + "/data/robots/" + name + ".urdf";
+  return fmt::format("{}/data/robots/{}.urdf", BAUSTELLE_SOURCE_DIR, name);
 }
 
 // 64 random configurations within the limits (continuous joints in [-pi, pi]), seeded.

@@ -20,7 +20,7 @@ namespace baustelle::cli {
 
 std::string dataPath(const std::string& relative) {
   if (const char* dir = std::getenv("BAUSTELLE_DATA")) return std::string(dir) + "/" + relative;
-  return std::string(BAUSTELLE_DATA_DIR) + "/" + relative;
+  return fmt::format("{}/{}", BAUSTELLE_DATA_DIR, relative);
 }
 
 void writeJsonAtomically(const nlohmann::json& doc, const std::string& path) {

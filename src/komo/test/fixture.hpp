@@ -23,7 +23,7 @@ inline const World& pavilion() {
   static const World world = [] {
     World w;
     w.design = generateDesign("buga", {}, 1);
-    const std::string dir = std::string(BAUSTELLE_SOURCE_DIR) + "/data/robots/";
+    const std::string dir = BAUSTELLE_SOURCE_DIR "/data/robots/";
     w.crane = loadUrdf(dir + "crane.urdf");
     w.mobile = loadUrdf(dir + "mobile.urdf");
     w.layout = computeSiteLayout(w.design, w.crane, w.mobile);

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
 #include <string>
 
 #include "design/error.hpp"
@@ -13,7 +14,7 @@ namespace baustelle::logic {
 namespace {
 
 std::string domainPath() {
-  return std::string(BAUSTELLE_SOURCE_DIR) + "/" + kConstructionDomainPath;
+  return fmt::format("{}/{}", BAUSTELLE_SOURCE_DIR, kConstructionDomainPath);
 }
 
 // Line and column (1-based) of the n-th occurrence of needle, found by plain text search

@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <fmt/format.h>
 #include <algorithm>
 #include <random>
 #include <set>
@@ -14,7 +15,7 @@ namespace {
 
 const Domain& constructionDomain() {
   static const Domain d =
-      parseDomainFile(std::string(BAUSTELLE_SOURCE_DIR) + "/" + kConstructionDomainPath);
+      parseDomainFile(fmt::format("{}/{}", BAUSTELLE_SOURCE_DIR, kConstructionDomainPath));
   return d;
 }
 

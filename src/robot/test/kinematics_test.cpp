@@ -38,7 +38,7 @@ namespace baustelle {
 namespace {
 
 std::string robotPath(const std::string& name) {
-  return std::string(BAUSTELLE_SOURCE_DIR) + "/data/robots/" + name + ".urdf";
+  return fmt::format("{}/data/robots/{}.urdf", BAUSTELLE_SOURCE_DIR, name);
 }
 
 Eigen::VectorXd randomConfiguration(const RobotModel& model, std::mt19937_64& rng) {

@@ -15,7 +15,7 @@ namespace baustelle {
 namespace {
 
 std::string robotPath(const std::string& name) {
-  return std::string(BAUSTELLE_SOURCE_DIR) + "/data/robots/" + name + ".urdf";
+  return fmt::format("{}/data/robots/{}.urdf", BAUSTELLE_SOURCE_DIR, name);
 }
 
 TEST(Urdf, ShippedCrane) {

@@ -28,7 +28,7 @@
 
 namespace baustelle::verify::test {
 
-inline std::string dataDir() { return std::string(BAUSTELLE_SOURCE_DIR) + "/data"; }
+inline std::string dataDir() { return BAUSTELLE_SOURCE_DIR "/data"; }
 
 inline std::string fileText(const std::string& path) {
   std::ifstream in(path, std::ios::binary);

@@ -156,7 +156,7 @@ std::vector<Pose> domePoses() {
     const double z = 1 - (k + 0.5) / kDomeSize;  // in (0, 1): upper hemisphere
     const double r = std::sqrt(1 - z * z);
     const Vec3 n(r * std::cos(golden * k), r * std::sin(golden * k), z);
-    const Mat3 R = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitZ(), n).toRotationMatrix();
+    const Mat3 R = rotationBetween(Vec3::UnitZ(), n);
     poses.push_back(poseOf(kDomeRadius * n + Vec3(0, 0, 0.2), R));
   }
   std::sort(poses.begin(), poses.end(),
@@ -185,7 +185,7 @@ RobotSet robotSet(const std::vector<Pose>& dome, int placed, double hover = 0.15
   };
   auto capsuleBetween = [](const Vec3& p, const Vec3& q, double r) {
     const Vec3 axis = q - p;
-    const Mat3 R = Eigen::Quaterniond::FromTwoVectors(Vec3::UnitZ(), axis).toRotationMatrix();
+    const Mat3 R = rotationBetween(Vec3::UnitZ(), axis);
     return std::pair<Shape, Pose>{Capsule{r, axis.norm()}, poseOf(0.5 * (p + q), R)};
   };
   // Crane, owner 1: ids 0-3; the held part, owner 2: id 4.

@@ -43,4 +43,8 @@ Eigen::Matrix<double, 6, 1> poseError(const Pose& X_a, const Pose& X_b) {
   return e;
 }
 
+Mat3 rotationBetween(const Vec3& a, const Vec3& b) {
+  return Quat::FromTwoVectors(a, b).toRotationMatrix();
+}
+
 }  // namespace baustelle

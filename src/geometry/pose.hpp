@@ -24,6 +24,11 @@ Vec3 logSO3(const Mat3& R);
 /// Rotation matrix of the rotation vector w (Rodrigues).
 Mat3 expSO3(const Vec3& w);
 
+/// The smallest rotation taking direction a to direction b (both non-zero; Eigen's
+/// Quaternion::FromTwoVectors, instantiated once here: its SVD fallback for opposite directions
+/// took seconds of compile time in every file that used it).
+Mat3 rotationBetween(const Vec3& a, const Vec3& b);
+
 /// Angle in radians between two rotations, in [0, pi].
 double rotationAngle(const Mat3& R_a, const Mat3& R_b);
 

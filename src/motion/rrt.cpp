@@ -564,22 +564,13 @@ RrtBoundResult solveRrt(const komo::Scene& scene, const komo::Skeleton& skeleton
   // Smoothing runs even when the path fails the re-check: the path is collision-free at its
   // checked states, and what the finer re-check finds between them (a millimetre at a tight
   // placement) is what P_full's margins push away; the verdict is then the smoothed path's.
-  // It first samples collisions as P_full does, and only when that result fails (it cut a corner
-  // the RRT path went around) once more at smoothing_substeps, from the RRT path again.
   if (rrt.smooth) {
-    komo::BoundResult smooth;
-    for (const int substeps : {options.komo.collision_substeps, rrt.smoothing_substeps}) {
-      if (substeps < options.komo.collision_substeps ||
-          (smooth.solves > 0 && substeps == options.komo.collision_substeps))
-        continue;
-      komo::BoundOptions smoothing = options;
-      smoothing.komo.collision_substeps = substeps;
-      smooth = komo::solveFullFrom(scene, skeleton, start, smoothing, path);
-      bound.solves += smooth.solves;
-      bound.recheck_seconds += smooth.recheck_seconds;
-      stats.smoothing_substeps = substeps;
-      if (smooth.feasible) break;
-    }
+    komo::BoundOptions smoothing = options;
+    smoothing.komo.collision_substeps =
+        std::max(options.komo.collision_substeps, rrt.smoothing_substeps);
+    komo::BoundResult smooth = komo::solveFullFrom(scene, skeleton, start, smoothing, path);
+    bound.solves += smooth.solves;
+    bound.recheck_seconds += smooth.recheck_seconds;
     if (smooth.feasible) {
       const double recheck_seconds = bound.recheck_seconds;
       const int solves = bound.solves;

@@ -47,10 +47,9 @@ struct RrtOptions {
   /// that the state space's metric (nearest neighbours, range) approximates tool travel in m.
   bool weigh_angles = true;
   bool smooth = true;  ///< final P_full from the RRT path
-  /// Collision samples per slice interval of the second smoothing P_full, run when the first
-  /// (with KomoOptions::collision_substeps) fails: as many as the re-check takes, so that the
-  /// smoothed path does not cut the corners the RRT path went around (P_full's default 2 can,
-  /// at walls). Values at or below collision_substeps leave only the first.
+  /// Collision samples per slice interval of the smoothing P_full (KomoOptions::
+  /// collision_substeps, at least): as many as the re-check takes, so that the smoothed path
+  /// does not cut the corners the RRT path went around (P_full's default 2 does, at walls).
   int smoothing_substeps = 5;
   /// For comparisons only (bench): OMPL's RRT-Connect with its own defaults (its discrete motion
   /// validator at 1% of the space's extent, its sampler and RNG, GNAT nearest neighbours, time
@@ -75,7 +74,6 @@ struct RrtStats {
   double path_length_before = 0, path_length_after = 0;
   double path_length_shortcut = 0;  ///< after shortcutting, before smoothing
   bool smoothed = false;            ///< the result is the final P_full solve
-  int smoothing_substeps = 0;       ///< collision substeps of the last smoothing solve (0: none)
   std::string smoothing_reason;     ///< why smoothing failed ("" if it succeeded or was off)
   long validity_checks = 0;         ///< states checked
   int failed_phase = -1;            ///< phase (0-based) without a path, -1 if none

@@ -68,7 +68,6 @@ nlohmann::json toJson(const RrtStats& s) {
           {"path_length_shortcut", s.path_length_shortcut},
           {"path_length_after", s.path_length_after},
           {"smoothed", s.smoothed},
-          {"smoothing_substeps", s.smoothing_substeps},
           {"smoothing_reason", s.smoothing_reason},
           {"validity_checks", s.validity_checks},
           {"failed_phase", s.failed_phase}};

@@ -129,7 +129,7 @@ Mat3 flatRestingRotation(const ConvexPolytope& polytope) {
 
 Mat3 flatRestingRotation(const ConvexPolytope& polytope, int face) {
   const Vec3 n = faceNormal(polytope, face);
-  const Mat3 R_down = Quat::FromTwoVectors(n, -Vec3::UnitZ()).toRotationMatrix();
+  const Mat3 R_down = rotationBetween(n, -Vec3::UnitZ());
   std::vector<Eigen::Vector2d> plan;
   plan.reserve(polytope.vertices.size());
   for (const Vec3& v : polytope.vertices) plan.push_back((R_down * v).head<2>());

@@ -80,7 +80,7 @@ Design shellDesign() {
       const double dq_dx = 2 * x / (a * a), dq_dy = 2 * y / (b * b);
       const double dfdq = -H * (beta + 2 * (1 - beta) * q);
       const Vec3 normal = Vec3(-dfdq * dq_dx, -dfdq * dq_dy, 1).normalized();
-      const Mat3 R = Quat::FromTwoVectors(Vec3::UnitZ(), normal).toRotationMatrix() *
+      const Mat3 R = rotationBetween(Vec3::UnitZ(), normal) *
                      Eigen::AngleAxisd(turn(rng), Vec3::UnitZ()).toRotationMatrix();
       d.parts.push_back(boxPart(fmt::format("C{:03d}", n++), Vec3(1.3, 1.1, 0.35),
                                 poseAt(Vec3(x, y, std::max(z, 0.6)), R)));

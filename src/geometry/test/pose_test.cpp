@@ -16,8 +16,8 @@ TEST(Pose, RotationBetweenTakesOneDirectionToTheOther) {
   for (const Vec3& a : dirs)
     for (const Vec3& b : dirs) {
       const Mat3 R = rotationBetween(a, b);
-      EXPECT_LT((R * a.normalized() - b.normalized()).norm(), 1e-9) << a.transpose() << " -> "
-                                                                     << b.transpose();
+      EXPECT_LT((R * a.normalized() - b.normalized()).norm(), 1e-9)
+          << a.transpose() << " -> " << b.transpose();
       EXPECT_LT((R.transpose() * R - Mat3::Identity()).norm(), 1e-12);
       EXPECT_NEAR(R.determinant(), 1.0, 1e-12);
       const double angle = std::acos(std::clamp(a.normalized().dot(b.normalized()), -1.0, 1.0));

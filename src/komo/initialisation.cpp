@@ -451,14 +451,9 @@ Eigen::VectorXd backAlongTool(const Scene& scene, const Eigen::VectorXd& q, doub
   return out;
 }
 
-// The crane's hoist joint (index 2) value that puts the hook at world height z (the reach's
-// affine map), clamped into the hoist range.
+// The crane's hoist joint (index 2) value that puts the hook at world height z, within limits.
 double hoistForHeight(const Scene& scene, double z_W) {
-  const CraneReach& c = scene.crane_reach;
-  const double z_B = z_W - scene.robots[kCrane].X_WB.translation().z();
-  const double u = (z_B - c.z_at_lo) / (c.z_at_hi - c.z_at_lo);
-  return std::clamp(c.hoist_lo + u * (c.hoist_hi - c.hoist_lo), std::min(c.hoist_lo, c.hoist_hi),
-                    std::max(c.hoist_lo, c.hoist_hi));
+  return craneHoistAt(scene.crane_reach, z_W - scene.robots[kCrane].X_WB.translation().z());
 }
 
 // The height the crane's hook travels at from qa (at slice a) to qb (at slice b): the top of every

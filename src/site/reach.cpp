@@ -154,16 +154,22 @@ Eigen::VectorXd craneReachConfiguration(const CraneReach& reach, const Vec3& p_B
     q[0] = jointAngle(reach.q_rest[0], reach.slew_sign, angleOf(d) - reach.heading, reach.slew_lo);
   }
   // Affine inversions; a zero-length range keeps its one value.
-  const double dr = reach.r_at_hi - reach.r_at_lo, dz = reach.z_at_hi - reach.z_at_lo;
+  const double dr = reach.r_at_hi - reach.r_at_lo;
   q[1] = std::abs(dr) > 0
              ? reach.trolley_lo + (r - reach.r_at_lo) / dr * (reach.trolley_hi - reach.trolley_lo)
              : reach.trolley_lo;
-  q[2] = std::abs(dz) > 0
-             ? reach.hoist_lo + (z - reach.z_at_lo) / dz * (reach.hoist_hi - reach.hoist_lo)
-             : reach.hoist_lo;
   q[1] = std::clamp(q[1], reach.trolley_lo, reach.trolley_hi);
-  q[2] = std::clamp(q[2], reach.hoist_lo, reach.hoist_hi);
+  q[2] = craneHoistAt(reach, z);
   return q;
+}
+
+double craneHoistAt(const CraneReach& reach, double z_B) {
+  const double z = std::clamp(z_B, reach.z_min, reach.z_max);
+  const double dz = reach.z_at_hi - reach.z_at_lo;
+  const double hoist = std::abs(dz) > 0 ? reach.hoist_lo + (z - reach.z_at_lo) / dz *
+                                                               (reach.hoist_hi - reach.hoist_lo)
+                                        : reach.hoist_lo;
+  return std::clamp(hoist, reach.hoist_lo, reach.hoist_hi);
 }
 
 MobileReach computeMobileReach(const RobotModel& mobile, int tool,

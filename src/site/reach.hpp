@@ -78,6 +78,9 @@ double craneReachGap(const CraneReach& reach, const Vec3& p_B);
 /// point of the workspace nearest to p_B (a witness for craneReachGap).
 Eigen::VectorXd craneReachConfiguration(const CraneReach& reach, const Vec3& p_B);
 
+/// The hoist value of craneReachConfiguration for a tool height z_B (in B), within the limits.
+double craneHoistAt(const CraneReach& reach, double z_B);
+
 /// Distance (m) from p_B (in the mobile robot's base frame) to the sampled tool workspace: the
 /// smallest vertical gap over the pitch samples at which the yaw axis can stand at distance rho
 /// from p_B horizontally; +inf when it can stand nowhere.

@@ -7,7 +7,7 @@
 
 #include <fstream>
 #include "cli/command.hpp"
-#include "design/error.hpp"
+#include "core/error.hpp"
 
 #include "design/generate.hpp"
 #include "design/io.hpp"

@@ -8,8 +8,8 @@
 
 #include <fmt/format.h>
 #include "cli/command.hpp"
-#include "design/error.hpp"
-#include "design/text_file.hpp"
+#include "core/error.hpp"
+#include "core/file.hpp"
 
 namespace baustelle::cli {
 

@@ -10,10 +10,10 @@
 #include <sstream>
 
 #include "cli/command.hpp"
-#include "design/error.hpp"
+#include "core/error.hpp"
+#include "core/file.hpp"
 #include "design/generate.hpp"
 #include "design/io.hpp"
-#include "design/text_file.hpp"
 #include "logic/construction.hpp"
 #include "logic/pddl_parser.hpp"
 #include "planner/planner.hpp"

@@ -11,10 +11,10 @@
 #include <sstream>
 
 #include "cli/command.hpp"
-#include "design/error.hpp"
+#include "core/error.hpp"
+#include "core/file.hpp"
 #include "design/generate.hpp"
 #include "design/io.hpp"
-#include "design/text_file.hpp"
 #include "report/run_report.hpp"
 #include "stability/report.hpp"
 #include "verify/frames.hpp"

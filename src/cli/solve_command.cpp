@@ -10,7 +10,8 @@
 #include <sstream>
 
 #include "cli/command.hpp"
-#include "design/error.hpp"
+#include "core/error.hpp"
+#include "core/file.hpp"
 #include "design/io.hpp"
 #include "komo/solve_parts.hpp"
 #include "motion/solve_parts.hpp"
@@ -24,15 +25,7 @@ std::string dataPath(const std::string& relative) {
 }
 
 void writeJsonAtomically(const nlohmann::json& doc, const std::string& path) {
-  const std::filesystem::path target(path);
-  const std::filesystem::path temp = target.string() + ".tmp";
-  {
-    std::ofstream out(temp);
-    if (!out) throw InputError(path, "", "cannot write the file");
-    out << doc.dump(1) << "\n";
-    if (!out) throw InputError(path, "", "writing failed");
-  }
-  std::filesystem::rename(temp, target);
+  writeFileAtomically(path, doc.dump(1) + "\n");
 }
 
 namespace {

@@ -7,7 +7,7 @@
 #include <sstream>
 
 #include "cli/command.hpp"
-#include "design/error.hpp"
+#include "core/error.hpp"
 #include "design/io.hpp"
 #include "stability/report.hpp"
 

@@ -7,7 +7,8 @@
 #include <string>
 
 #include "cli/command.hpp"
-#include "design/error.hpp"
+#include "core/error.hpp"
+#include "core/file.hpp"
 #include "verify/frames.hpp"
 #include "verify/verify.hpp"
 
@@ -132,16 +133,9 @@ void addExport(CLI::App& app, int* exit_code) {
   cmd->callback([=] {
     *exit_code = runGuarded([&] {
       const verify::PlanContext plan = verify::loadPlan(a->plan, a->design, dataDir());
-      // Streamed (the pavilion's full export is too big for a JSON tree), then renamed.
-      const std::filesystem::path target(a->frames);
-      const std::filesystem::path temp = target.string() + ".tmp";
-      {
-        std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-        if (!out) throw InputError(a->frames, "", "cannot write the file");
-        verify::writeFrames(plan, a->options, out);
-        if (!out) throw InputError(a->frames, "", "writing failed (disk full?)");
-      }
-      std::filesystem::rename(temp, target);
+      // Streamed: the pavilion's full export is too big for a JSON tree.
+      writeFileAtomically(a->frames,
+                          [&](std::ostream& out) { verify::writeFrames(plan, a->options, out); });
       std::printf("%s: frames of %d samples (stride %d%s) written\n", a->frames.c_str(),
                   plan.numSamples(), a->options.stride,
                   a->options.only_moving ? ", only moving" : "");

@@ -11,7 +11,7 @@
 #include <set>
 #include <utility>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
 #include "geometry/distance.hpp"
 #include "geometry/shape.hpp"
 

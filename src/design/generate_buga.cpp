@@ -29,7 +29,7 @@
 
 #include <fmt/format.h>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
 #include "design/generate_detail.hpp"
 
 namespace baustelle::generate_detail {

@@ -5,7 +5,7 @@
 
 #include <fmt/format.h>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
 #include "design/generate.hpp"
 #include "design/generate_detail.hpp"
 

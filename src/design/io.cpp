@@ -1,7 +1,7 @@
 // Format dispatch, file access (atomic writes) and the hull-checked mesh import shared by the
 // OBJ and COMPAS loaders.
 #include "design/io.hpp"
-#include "design/text_file.hpp"
+#include "core/file.hpp"
 
 #include <fmt/format.h>
 #include <unistd.h>
@@ -14,7 +14,7 @@
 #include <sstream>
 #include <stdexcept>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
 #include "design/finalize.hpp"
 #include "design/io_detail.hpp"
 
@@ -104,8 +104,6 @@ Part partFromWorldGeometry(std::string id, const ConvexPolytope& geometry_W, dou
 
 namespace {
 
-std::string readText(const std::filesystem::path& path) { return readTextFile(path.string()); }
-
 std::string lowerExtension(const std::filesystem::path& path) {
   std::string ext = path.extension().string();
   for (char& c : ext) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
@@ -136,7 +134,7 @@ Design parseDesign(std::string_view text, const std::string& file, const LoadOpt
 }
 
 Design loadDesign(const std::filesystem::path& path, const LoadOptions& options) {
-  const std::string text = readText(path);
+  const std::string text = readTextFile(path.string());
   LoadOptions opts = options;
   if (opts.format == DesignFormat::kAuto) {
     const std::string ext = lowerExtension(path);
@@ -147,29 +145,7 @@ Design loadDesign(const std::filesystem::path& path, const LoadOptions& options)
 }
 
 void writeDesign(const Design& design, const std::filesystem::path& path) {
-  const std::string text = designToJson(design);
-  const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
-  const std::filesystem::path tmp =
-      dir / fmt::format(".{}.tmp-{}", path.filename().string(), static_cast<long>(::getpid()));
-  std::FILE* f = std::fopen(tmp.c_str(), "wb");
-  if (!f) {
-    throw InputError(path.string(), "", fmt::format("cannot write: {}", std::strerror(errno)));
-  }
-  const bool written = std::fwrite(text.data(), 1, text.size(), f) == text.size() &&
-                       std::fflush(f) == 0 && ::fsync(::fileno(f)) == 0;
-  const int write_errno = errno;
-  const bool closed = std::fclose(f) == 0;
-  if (!written || !closed) {
-    std::filesystem::remove(tmp);
-    throw InputError(path.string(), "",
-                     fmt::format("cannot write: {}", std::strerror(written ? errno : write_errno)));
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) {
-    std::filesystem::remove(tmp);
-    throw InputError(path.string(), "", "cannot write: " + ec.message());
-  }
+  writeFileAtomically(path.string(), designToJson(design));
 }
 
 }  // namespace baustelle

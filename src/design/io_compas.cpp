@@ -16,7 +16,7 @@
 #include <charconv>
 #include <unordered_map>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
 #include "design/finalize.hpp"
 #include "design/io_detail.hpp"
 

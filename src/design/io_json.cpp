@@ -8,7 +8,7 @@
 #include <stdexcept>
 #include <unordered_map>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
 #include "design/finalize.hpp"
 #include "design/io_detail.hpp"
 

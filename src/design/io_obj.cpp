@@ -7,7 +7,7 @@
 #include <cmath>
 #include <map>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
 #include "design/finalize.hpp"
 #include "design/io_detail.hpp"
 

@@ -1,11 +1,11 @@
 #include "komo/bounds.hpp"
 
-#include <chrono>
 #include <memory>
 #include <stdexcept>
 
 #include <fmt/format.h>
 
+#include "core/stopwatch.hpp"
 #include "komo/initialisation.hpp"
 
 namespace baustelle::komo {
@@ -33,16 +33,6 @@ IpoptOptions defaultBoundIpoptOptions() {
 }
 
 namespace {
-
-class Clock {
- public:
-  double seconds() const {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  }
-
- private:
-  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
-};
 
 const char* boundTitle(BoundKind kind) {
   switch (kind) {
@@ -106,7 +96,7 @@ bool solveOnce(KomoProblem& problem, const Eigen::VectorXd& x, const BoundOption
     return false;
   }
   if (options.recheck) {
-    const Clock clock;
+    const Stopwatch clock;
     out.recheck = recheckSolution(problem.scene(), out.solution, recheckOptions(options));
     out.recheck_seconds += clock.seconds();
     out.rechecked = true;
@@ -122,7 +112,7 @@ bool solveOnce(KomoProblem& problem, const Eigen::VectorXd& x, const BoundOption
 BoundResult solveWithRestarts(BoundKind kind, const Scene& scene, const Skeleton& skeleton,
                               const StartState& start, const BoundOptions& options,
                               std::mt19937_64& rng) {
-  const Clock clock;
+  const Stopwatch clock;
   BoundResult out;
   out.kind = kind;
   const double t_max = kind == BoundKind::kPose ? options.t_max_pose : options.t_max_seq;
@@ -173,7 +163,7 @@ BoundResult solveFull(const Scene& scene, const Skeleton& skeleton, const StartS
                  (seq->reason.empty() ? std::string("no P_seq solution") : seq->reason);
     return out;
   }
-  const Clock clock;
+  const Stopwatch clock;
   KomoProblem problem(scene, skeleton, start, BoundKind::kFull, options.komo);
   const Eigen::VectorXd x = initialiseFull(problem, seq->solution);
   AugmentedLagrangianSolver al(options.solver);
@@ -187,7 +177,7 @@ BoundResult solveFullFrom(const Scene& scene, const Skeleton& skeleton, const St
                           const BoundOptions& options, const Solution& init) {
   BoundResult out;
   out.kind = BoundKind::kFull;
-  const Clock clock;
+  const Stopwatch clock;
   KomoProblem problem(scene, skeleton, start, BoundKind::kFull, options.komo);
   if (init.kind != BoundKind::kFull || init.numSlices() != problem.numSlices() ||
       static_cast<int>(init.grasps.size()) != problem.numGrasps())

@@ -3,7 +3,7 @@
 #include <set>
 #include <stdexcept>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
 
 namespace baustelle::logic {
 namespace {

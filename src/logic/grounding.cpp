@@ -6,7 +6,7 @@
 #include <numeric>
 #include <tuple>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
 
 namespace baustelle::logic {
 namespace {

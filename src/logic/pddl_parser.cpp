@@ -9,8 +9,8 @@
 #include <set>
 #include <sstream>
 
-#include "design/error.hpp"
-#include "design/text_file.hpp"
+#include "core/error.hpp"
+#include "core/file.hpp"
 
 namespace baustelle::logic {
 namespace {

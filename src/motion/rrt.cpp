@@ -1,7 +1,6 @@
 #include "motion/rrt.hpp"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
@@ -20,6 +19,7 @@
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/util/Console.h>
 
+#include "core/stopwatch.hpp"
 #include "motion/validity.hpp"
 
 namespace baustelle::motion {
@@ -29,16 +29,6 @@ namespace og = ompl::geometric;
 using komo::kNumRobots;
 
 namespace {
-
-class Clock {
- public:
-  double seconds() const {
-    return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count();
-  }
-
- private:
-  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
-};
 
 double wrapAngle(double a) { return std::remainder(a, 2.0 * M_PI); }
 
@@ -318,7 +308,7 @@ struct PhasePlan {
 
 PhasePlan planPhase(PhaseContext& ctx, const RrtOptions& o, std::mt19937_64& rng) {
   PhasePlan plan;
-  const Clock clock;
+  const Stopwatch clock;
   auto si = std::make_shared<ob::SpaceInformation>(ctx.space());
   si->setStateValidityChecker([&ctx](const ob::State* s) { return ctx.validState(s); });
   std::mt19937_64 seeds(rng());
@@ -456,7 +446,7 @@ komo::RecheckOptions recheckOptions(const komo::BoundOptions& options) {
 RrtBoundResult solveRrt(const komo::Scene& scene, const komo::Skeleton& skeleton,
                         const komo::StartState& start, const komo::BoundOptions& options,
                         const RrtOptions& rrt, std::mt19937_64& rng, const komo::BoundResult& seq) {
-  const Clock clock;
+  const Stopwatch clock;
   RrtBoundResult out;
   komo::BoundResult& bound = out.bound;
   RrtStats& stats = out.stats;
@@ -552,7 +542,7 @@ RrtBoundResult solveRrt(const komo::Scene& scene, const komo::Skeleton& skeleton
 
   const komo::RecheckOptions check = recheckOptions(options);
   {
-    const Clock c;
+    const Stopwatch c;
     bound.recheck = komo::recheckSolution(scene, path, check);
     bound.recheck_seconds += c.seconds();
     bound.rechecked = true;

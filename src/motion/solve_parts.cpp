@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <random>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
 #include "komo/scene.hpp"
 #include "komo/skeleton.hpp"
 

@@ -2,7 +2,7 @@
 
 #include <fmt/format.h>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
 
 namespace baustelle::planner {
 

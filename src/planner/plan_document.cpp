@@ -1,16 +1,13 @@
 #include "planner/plan_document.hpp"
 
-#include <unistd.h>
-
 #include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <stdexcept>
 
 #include <fmt/format.h>
 
-#include "design/error.hpp"
-#include "design/text_file.hpp"
+#include "core/error.hpp"
+#include "core/file.hpp"
+#include "core/hash.hpp"
 
 namespace baustelle::planner {
 
@@ -44,8 +41,6 @@ Eigen::VectorXd toVector(const nlohmann::json& j, const std::string& file,
 }
 
 }  // namespace
-
-std::string fnv1aHash(const std::string& text) { return fnv1a64(text); }
 
 PlanDocument::PlanDocument(PlanHeader header) : header_(std::move(header)) {
   appendElement(t_, nlohmann::json(0.0).dump());
@@ -109,27 +104,7 @@ std::string PlanDocument::text(const PlanStatus& s) const {
 }
 
 void PlanDocument::write(const std::string& path, const PlanStatus& status) const {
-  const std::string body = text(status);
-  const std::filesystem::path target(path);
-  const std::filesystem::path tmp =
-      target.parent_path() / fmt::format(".{}.tmp{}", target.filename().string(), ::getpid());
-  {
-    std::ofstream f(tmp, std::ios::binary | std::ios::trunc);
-    if (!f) throw InputError(path, "", "cannot write (directory missing or not writable)");
-    f.write(body.data(), static_cast<std::streamsize>(body.size()));
-    f.flush();
-    if (!f) {
-      std::error_code ec;
-      std::filesystem::remove(tmp, ec);
-      throw InputError(path, "", "write failed (disk full?)");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, target, ec);
-  if (ec) {
-    std::filesystem::remove(tmp, ec);
-    throw InputError(path, "", "cannot replace the file: " + ec.message());
-  }
+  writeFileAtomically(path, text(status));
 }
 
 PlanDocument PlanDocument::fromJson(const nlohmann::json& plan, const std::string& file) {

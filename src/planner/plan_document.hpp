@@ -76,7 +76,4 @@ class PlanDocument {
   std::vector<std::string> placed_ids_;
 };
 
-/// 64-bit FNV-1a of text as "fnv1a64:<16 hex digits>" (the plan's design and URDF hashes).
-std::string fnv1aHash(const std::string& text);
-
 }  // namespace baustelle::planner

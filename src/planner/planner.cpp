@@ -11,7 +11,8 @@
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
+#include "core/hash.hpp"
 #include "design/io.hpp"
 #include "komo/bounds.hpp"
 #include "komo/scene.hpp"
@@ -53,7 +54,7 @@ nlohmann::json robotJson(const RobotModel& model, const std::string& urdf,
   std::vector<std::string> joints;
   for (const int j : model.q_joint) joints.push_back(model.joints[j].name);
   return {{"urdf", urdf},
-          {"urdf_hash", fnv1aHash(urdf_text)},
+          {"urdf_hash", fnv1a64(urdf_text)},
           {"X_WB", poseJson(X_WB)},
           {"tool", tool},
           {"joints", joints},
@@ -159,7 +160,7 @@ class Planner {
     PlanHeader h;
     h.design = {{"name", design_.name},
                 {"parts", design_.size()},
-                {"hash", fnv1aHash(designToJson(design_))},
+                {"hash", fnv1a64(designToJson(design_))},
                 {"file", in_.design_file.empty() ? nlohmann::json(nullptr)
                                                  : nlohmann::json(in_.design_file)}};
     if (!design_.origin.generator.empty())

@@ -14,7 +14,8 @@
 
 #include <fmt/format.h>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
+#include "core/file.hpp"
 
 namespace baustelle {
 
@@ -318,29 +319,7 @@ std::string designSvg(const Design& design, const DesignPictureOptions& options)
 
 void writeDesignSvg(const Design& design, const std::string& path,
                     const DesignPictureOptions& options) {
-  const std::string svg = designSvg(design, options);
-  const std::filesystem::path target(path);
-  const std::filesystem::path temp =
-      target.parent_path() / (target.filename().string() + fmt::format(".tmp{}", ::getpid()));
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out)
-      throw InputError(path, "", fmt::format("cannot write the picture: {}", std::strerror(errno)));
-    out << svg;
-    out.close();
-    if (!out) {
-      std::error_code ignored;
-      std::filesystem::remove(temp, ignored);
-      throw InputError(path, "", "cannot write the picture (disk full?)");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, target, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(temp, ignored);
-    throw InputError(path, "", fmt::format("cannot write the picture: {}", ec.message()));
-  }
+  writeFileAtomically(path, designSvg(design, options));
 }
 
 }  // namespace baustelle

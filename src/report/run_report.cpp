@@ -12,7 +12,8 @@
 #include <fstream>
 #include <map>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
+#include "core/file.hpp"
 #include "geometry/convex.hpp"
 #include "report/design_picture.hpp"
 #include "report/svg_chart.hpp"
@@ -65,30 +66,6 @@ std::array<float, 7> toFloat(const std::array<double, 7>& p) {
 
 std::string formatSeconds(double s) {
   return s < 10 ? fmt::format("{:.2f}", s) : fmt::format("{:.1f}", s);
-}
-
-void writeFileAtomically(const std::filesystem::path& target, const std::string& text) {
-  const std::filesystem::path temp =
-      target.parent_path() / (target.filename().string() + fmt::format(".tmp{}", ::getpid()));
-  {
-    std::ofstream out(temp, std::ios::binary | std::ios::trunc);
-    if (!out)
-      throw InputError(target.string(), "", fmt::format("cannot write: {}", std::strerror(errno)));
-    out << text;
-    out.close();
-    if (!out) {
-      std::error_code ignored;
-      std::filesystem::remove(temp, ignored);
-      throw InputError(target.string(), "", "cannot write (disk full?)");
-    }
-  }
-  std::error_code ec;
-  std::filesystem::rename(temp, target, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(temp, ignored);
-    throw InputError(target.string(), "", fmt::format("cannot write: {}", ec.message()));
-  }
 }
 
 std::string replaceAll(std::string text, const std::string& marker, const std::string& with) {
@@ -585,9 +562,10 @@ void writeReport(const std::string& out_dir, const std::string& template_html,
   html = replaceAll(html, "<!--BAUSTELLE_SUBTITLE-->", subtitle);
   html = replaceAll(html, "<!--BAUSTELLE_FIGURES-->", body);
 
-  for (const Figure& f : page.figures) writeFileAtomically(dir / f.file, f.svg);
-  writeFileAtomically(dir / "data.js", "window.BAUSTELLE_REPORT = " + viewer_data.dump() + ";\n");
-  writeFileAtomically(dir / "index.html", html);
+  for (const Figure& f : page.figures) writeFileAtomically((dir / f.file).string(), f.svg);
+  writeFileAtomically((dir / "data.js").string(),
+                      "window.BAUSTELLE_REPORT = " + viewer_data.dump() + ";\n");
+  writeFileAtomically((dir / "index.html").string(), html);
 }
 
 std::string findViewerTemplate() {

@@ -9,8 +9,8 @@
 
 #include <fmt/format.h>
 
-#include "design/error.hpp"
-#include "design/text_file.hpp"
+#include "core/error.hpp"
+#include "core/file.hpp"
 
 namespace baustelle {
 

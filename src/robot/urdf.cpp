@@ -17,7 +17,7 @@
 #include <tinyxml.h>
 #include <urdf_parser/urdf_parser.h>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
 #include "geometry/convex.hpp"
 #include "robot/mesh.hpp"
 

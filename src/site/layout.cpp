@@ -8,7 +8,7 @@
 
 #include <fmt/format.h>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
 #include "geometry/polygon2d.hpp"
 #include "robot/data.hpp"
 #include "robot/kinematics.hpp"

@@ -6,7 +6,7 @@
 
 #include <fmt/format.h>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
 #include "robot/data.hpp"
 #include "robot/kinematics.hpp"
 

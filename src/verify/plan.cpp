@@ -8,18 +8,17 @@
 
 #include <fmt/format.h>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
+#include "core/file.hpp"
+#include "core/hash.hpp"
 #include "design/generate.hpp"
 #include "design/io.hpp"
-#include "design/text_file.hpp"
 #include "robot/kinematics.hpp"
 #include "robot/urdf.hpp"
 
 namespace baustelle::verify {
 
 const char* robotName(int robot) { return robot == kCrane ? "crane" : "mobile"; }
-
-std::string fnv1a64(const std::string& text) { return baustelle::fnv1a64(text); }
 
 nlohmann::json poseToJson(const Pose& X) {
   const Quat q(X.rotation());
@@ -79,8 +78,6 @@ struct Reader {
     return i;
   }
 };
-
-std::string readText(const std::string& path) { return readTextFile(path); }
 
 Design loadPlanDesign(const Reader& r, const nlohmann::json& plan,
                       const std::string& override_path) {
@@ -149,7 +146,7 @@ void loadRobot(const Reader& r, const nlohmann::json& j, int robot, const std::s
   const std::string where = fmt::format("/robots/{}", robotName(robot));
   const std::string urdf = r.string(r.at(j, "urdf", where), where + "/urdf");
   const std::string path = (std::filesystem::path(data_dir) / urdf).string();
-  const std::string text = readText(path);
+  const std::string text = readTextFile(path);
   if (j.contains("urdf_hash")) {
     const std::string hash = r.string(j["urdf_hash"], where + "/urdf_hash");
     if (fnv1a64(text) != hash)
@@ -337,7 +334,7 @@ PlanContext planFromJson(nlohmann::json plan, const std::string& file,
 
 PlanContext loadPlan(const std::string& plan_path, const std::string& design_override,
                      const std::string& data_dir) {
-  const std::string text = readText(plan_path);
+  const std::string text = readTextFile(plan_path);
   nlohmann::json plan;
   try {
     plan = nlohmann::json::parse(text);

@@ -100,9 +100,6 @@ PlanContext loadPlan(const std::string& plan_path, const std::string& design_ove
 PlanContext planFromJson(nlohmann::json plan, const std::string& file,
                          const std::string& design_override, const std::string& data_dir);
 
-/// "fnv1a64:<16 hex>" of text (64-bit FNV-1a), as the plan's design and URDF hashes.
-std::string fnv1a64(const std::string& text);
-
 /// "[x, y, z, qw, qx, qy, qz]" of X.
 nlohmann::json poseToJson(const Pose& X);
 

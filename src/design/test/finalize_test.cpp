@@ -6,7 +6,7 @@
 #include <cmath>
 #include <random>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
 
 namespace baustelle {
 namespace {

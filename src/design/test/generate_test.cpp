@@ -5,7 +5,7 @@
 #include <cmath>
 #include <memory>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
 #include "design/finalize.hpp"
 #include "design/statistics.hpp"
 #include "geometry/distance.hpp"

@@ -15,7 +15,7 @@
 #include <random>
 #include <sstream>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
 #include "design/finalize.hpp"
 #include "design/generate.hpp"
 

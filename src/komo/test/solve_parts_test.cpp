@@ -2,7 +2,7 @@
 
 #include <gtest/gtest.h>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
 #include "fixture.hpp"
 
 namespace baustelle::komo {

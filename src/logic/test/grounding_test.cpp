@@ -9,7 +9,7 @@
 #include <random>
 #include <set>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
 #include "logic/construction.hpp"
 #include "logic/pddl_parser.hpp"
 #include "logic/search.hpp"

@@ -5,7 +5,7 @@
 #include <fmt/format.h>
 #include <string>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
 #include "logic/construction.hpp"
 #include "logic/grounding.hpp"
 #include "logic/pddl_writer.hpp"

@@ -2,7 +2,8 @@
 
 #include <cmath>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
+#include "core/hash.hpp"
 #include "planner/options.hpp"
 #include "planner/plan_document.hpp"
 #include "planner/planner.hpp"
@@ -47,7 +48,7 @@ TEST(Retime, InfiniteLimitsKeepTheTiming) {
 
 PlanHeader smallHeader() {
   PlanHeader h;
-  h.design = {{"name", "d"}, {"parts", 2}, {"hash", fnv1aHash("x")}, {"file", nullptr}};
+  h.design = {{"name", "d"}, {"parts", 2}, {"hash", fnv1a64("x")}, {"file", nullptr}};
   h.robots = {{"crane", {{"joints", {"a"}}}}, {"mobile", {{"joints", {"b", "c"}}}}};
   h.site = {{"part_scale", 0.8}, {"stock", nlohmann::json::array()}};
   h.options = toJson(PlannerOptions{});
@@ -110,12 +111,6 @@ TEST(PlanDocument, AppendRejectsTimeGoingBackwards) {
   PlanDocument doc(smallHeader());
   doc.append(record(0, 0.0, "A"));
   EXPECT_THROW(doc.append(record(1, 0.5, "B")), std::invalid_argument);
-}
-
-TEST(Fnv1a, KnownVectors) {
-  // Published FNV-1a 64 test vectors.
-  EXPECT_EQ(fnv1aHash(""), "fnv1a64:cbf29ce484222325");
-  EXPECT_EQ(fnv1aHash("a"), "fnv1a64:af63dc4c8601ec8c");
 }
 
 TEST(Options, JsonRoundTripAndValidation) {

@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
 #include "design/generate.hpp"
 
 namespace baustelle {

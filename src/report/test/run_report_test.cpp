@@ -9,7 +9,7 @@
 #include <set>
 #include <sstream>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
 #include "design/generate.hpp"
 #include "report/svg_chart.hpp"
 

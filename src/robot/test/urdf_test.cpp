@@ -8,7 +8,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
 #include "robot/urdf.hpp"
 
 namespace baustelle {

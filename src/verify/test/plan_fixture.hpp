@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "core/hash.hpp"
 #include "design/generate.hpp"
 #include "design/io.hpp"
 #include "komo/bounds.hpp"

@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <fstream>
 
-#include "design/error.hpp"
+#include "core/error.hpp"
 #include "plan_fixture.hpp"
 #include "robot/kinematics.hpp"
 

@@ -99,11 +99,11 @@ void BM_PavilionTable(benchmark::State& state) {
                   s.feasible ? (f.feasible ? "1" : "0") : "-", f.seconds, f.recheck_seconds);
       if (s.feasible) recheck_full.push_back(f.recheck_seconds);
       // The same NLPs by Ipopt from the same initialisation (first solve, no restarts).
-      for (const BoundKind kind : {BoundKind::kPose, BoundKind::kSequence}) {
-        if (kind == BoundKind::kSequence && ipopt_n_seq >= 6) continue;  // Ipopt is slow here
+      for (const ProblemKind kind : {ProblemKind::kPose, ProblemKind::kSequence}) {
+        if (kind == ProblemKind::kSequence && ipopt_n_seq >= 6) continue;  // Ipopt is slow here
         KomoProblem problem(scene, skeleton, start, kind, options.komo);
         const Eigen::VectorXd x0 =
-            kind == BoundKind::kPose ? initialisePose(problem) : initialiseSequence(problem);
+            kind == ProblemKind::kPose ? initialisePose(problem) : initialiseSequence(problem);
         NlpStart st;
         st.x = x0;
         AugmentedLagrangianSolver al(options.solver);
@@ -114,8 +114,8 @@ void BM_PavilionTable(benchmark::State& state) {
         const NlpResult b = ipopt.solve(problem, st);
         const bool a_ok = a.maxViolation <= options.accept_violation;
         const bool b_ok = b.maxViolation <= options.accept_violation;
-        (kind == BoundKind::kPose ? ratio_pose : ratio_seq).push_back(a.wallTime / b.wallTime);
-        if (kind == BoundKind::kPose) {
+        (kind == ProblemKind::kPose ? ratio_pose : ratio_seq).push_back(a.wallTime / b.wallTime);
+        if (kind == ProblemKind::kPose) {
           al_pose_ok += a_ok;
           ipopt_pose_ok += b_ok;
         } else {
@@ -188,7 +188,7 @@ void BM_PavilionParts(benchmark::State& state) {
                   w.design.parts[part].X_WP.translation().z(),
                   neighboursBelow(w.design, part).size());
       for (const BoundResult* r : {&p, &s, &f})
-        std::printf("  %-4s %d %.4f s rst %d viol %.3g  %s\n", boundName(r->kind), r->feasible,
+        std::printf("  %-4s %d %.4f s rst %d viol %.3g  %s\n", problemName(r->kind), r->feasible,
                     r->seconds, r->restarts, r->violation, r->reason.c_str());
     }
   }
@@ -251,7 +251,7 @@ void BM_PavilionAllParts(benchmark::State& state) {
 }
 BENCHMARK(BM_PavilionAllParts)->Iterations(1)->Unit(benchmark::kSecond);
 
-template <BoundKind kKind>
+template <ProblemKind kKind>
 void BM_Bound(benchmark::State& state) {
   const World& w = pavilion();
   const int part = w.design.indexOf("P201");
@@ -264,7 +264,7 @@ void BM_Bound(benchmark::State& state) {
   int feasible = 0;
   for (auto _ : state) {
     std::mt19937_64 r(1);
-    const BoundResult res = kKind == BoundKind::kFull
+    const BoundResult res = kKind == ProblemKind::kFull
                                 ? solveFull(scene, skeleton, start, options, r, &seq)
                                 : solveBound(kKind, scene, skeleton, start, options, r);
     feasible += res.feasible;
@@ -272,8 +272,10 @@ void BM_Bound(benchmark::State& state) {
   }
   state.counters["feasible"] = static_cast<double>(feasible) / state.iterations();
 }
-BENCHMARK(BM_Bound<BoundKind::kPose>)->Name("BM_PoseBound")->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Bound<BoundKind::kSequence>)->Name("BM_SequenceBound")->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_Bound<BoundKind::kFull>)->Name("BM_FullBound")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Bound<ProblemKind::kPose>)->Name("BM_PoseBound")->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Bound<ProblemKind::kSequence>)
+    ->Name("BM_SequenceBound")
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_Bound<ProblemKind::kFull>)->Name("BM_FullBound")->Unit(benchmark::kMillisecond);
 
 }  // namespace

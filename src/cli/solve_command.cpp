@@ -98,7 +98,8 @@ void addSolveCommand(CLI::App& app, int* exit_code) {
   cmd->callback([=] {
     *exit_code = runGuarded([&] {
       const bool rrt = a->bound == "rrt";
-      const komo::BoundKind bound = rrt ? komo::BoundKind::kFull : komo::parseBoundKind(a->bound);
+      const komo::ProblemKind bound =
+          rrt ? komo::ProblemKind::kFull : komo::parseBoundKind(a->bound);
       const Design design = loadDesign(a->design);
       const RobotModel crane = loadUrdf(a->crane_urdf);
       const RobotModel mobile = loadUrdf(a->mobile_urdf);

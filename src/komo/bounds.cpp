@@ -34,13 +34,13 @@ IpoptOptions defaultBoundIpoptOptions() {
 
 namespace {
 
-const char* boundTitle(BoundKind kind) {
+const char* boundTitle(ProblemKind kind) {
   switch (kind) {
-    case BoundKind::kPose:
+    case ProblemKind::kPose:
       return "P_pose";
-    case BoundKind::kSequence:
+    case ProblemKind::kSequence:
       return "P_seq";
-    case BoundKind::kFull:
+    case ProblemKind::kFull:
       return "P_full";
   }
   return "?";
@@ -109,16 +109,16 @@ bool solveOnce(KomoProblem& problem, const Eigen::VectorXd& x, const BoundOption
   return true;
 }
 
-BoundResult solveWithRestarts(BoundKind kind, const Scene& scene, const Skeleton& skeleton,
+BoundResult solveWithRestarts(ProblemKind kind, const Scene& scene, const Skeleton& skeleton,
                               const StartState& start, const BoundOptions& options,
                               std::mt19937_64& rng) {
   const Stopwatch clock;
   BoundResult out;
   out.kind = kind;
-  const double t_max = kind == BoundKind::kPose ? options.t_max_pose : options.t_max_seq;
+  const double t_max = kind == ProblemKind::kPose ? options.t_max_pose : options.t_max_seq;
   KomoProblem problem(scene, skeleton, start, kind, options.komo);
   Eigen::VectorXd x =
-      kind == BoundKind::kPose ? initialisePose(problem) : initialiseSequence(problem);
+      kind == ProblemKind::kPose ? initialisePose(problem) : initialiseSequence(problem);
   AugmentedLagrangianSolver al(options.solver);
   while (true) {
     out.feasible = solveOnce(problem, x, options, t_max - clock.seconds(), al, out);
@@ -141,12 +141,12 @@ BoundResult solveWithRestarts(BoundKind kind, const Scene& scene, const Skeleton
 
 BoundResult solvePose(const Scene& scene, const Skeleton& skeleton, const StartState& start,
                       const BoundOptions& options, std::mt19937_64& rng) {
-  return solveWithRestarts(BoundKind::kPose, scene, skeleton, start, options, rng);
+  return solveWithRestarts(ProblemKind::kPose, scene, skeleton, start, options, rng);
 }
 
 BoundResult solveSequence(const Scene& scene, const Skeleton& skeleton, const StartState& start,
                           const BoundOptions& options, std::mt19937_64& rng) {
-  return solveWithRestarts(BoundKind::kSequence, scene, skeleton, start, options, rng);
+  return solveWithRestarts(ProblemKind::kSequence, scene, skeleton, start, options, rng);
 }
 
 BoundResult solveFull(const Scene& scene, const Skeleton& skeleton, const StartState& start,
@@ -157,14 +157,14 @@ BoundResult solveFull(const Scene& scene, const Skeleton& skeleton, const StartS
     seq = &own_seq;
   }
   BoundResult out;
-  out.kind = BoundKind::kFull;
-  if (!seq->feasible || seq->solution.kind != BoundKind::kSequence) {
+  out.kind = ProblemKind::kFull;
+  if (!seq->feasible || seq->solution.kind != ProblemKind::kSequence) {
     out.reason = "P_full not attempted: " +
                  (seq->reason.empty() ? std::string("no P_seq solution") : seq->reason);
     return out;
   }
   const Stopwatch clock;
-  KomoProblem problem(scene, skeleton, start, BoundKind::kFull, options.komo);
+  KomoProblem problem(scene, skeleton, start, ProblemKind::kFull, options.komo);
   const Eigen::VectorXd x = initialiseFull(problem, seq->solution);
   AugmentedLagrangianSolver al(options.solver);
   out.feasible = solveOnce(problem, x, options, options.t_max_full, al, out);
@@ -176,10 +176,10 @@ BoundResult solveFull(const Scene& scene, const Skeleton& skeleton, const StartS
 BoundResult solveFullFrom(const Scene& scene, const Skeleton& skeleton, const StartState& start,
                           const BoundOptions& options, const Solution& init) {
   BoundResult out;
-  out.kind = BoundKind::kFull;
+  out.kind = ProblemKind::kFull;
   const Stopwatch clock;
-  KomoProblem problem(scene, skeleton, start, BoundKind::kFull, options.komo);
-  if (init.kind != BoundKind::kFull || init.numSlices() != problem.numSlices() ||
+  KomoProblem problem(scene, skeleton, start, ProblemKind::kFull, options.komo);
+  if (init.kind != ProblemKind::kFull || init.numSlices() != problem.numSlices() ||
       static_cast<int>(init.grasps.size()) != problem.numGrasps())
     throw std::invalid_argument("komo: solveFullFrom needs a P_full path of the skeleton");
   Eigen::VectorXd x = Eigen::VectorXd::Zero(problem.dimension());
@@ -198,14 +198,14 @@ BoundResult solveFullFrom(const Scene& scene, const Skeleton& skeleton, const St
   return out;
 }
 
-BoundResult solveBound(BoundKind kind, const Scene& scene, const Skeleton& skeleton,
+BoundResult solveBound(ProblemKind kind, const Scene& scene, const Skeleton& skeleton,
                        const StartState& start, const BoundOptions& options, std::mt19937_64& rng) {
   switch (kind) {
-    case BoundKind::kPose:
+    case ProblemKind::kPose:
       return solvePose(scene, skeleton, start, options, rng);
-    case BoundKind::kSequence:
+    case ProblemKind::kSequence:
       return solveSequence(scene, skeleton, start, options, rng);
-    case BoundKind::kFull:
+    case ProblemKind::kFull:
       return solveFull(scene, skeleton, start, options, rng);
   }
   return {};

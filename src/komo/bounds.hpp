@@ -66,7 +66,7 @@ struct BoundOptions {
 
 /// The verdict of a bound.
 struct BoundResult {
-  BoundKind kind = BoundKind::kPose;
+  ProblemKind kind = ProblemKind::kPose;
   bool feasible = false;
   /// Why infeasible ("" when feasible); no wall times (those are in seconds), so the same
   /// solve gives the same reason on any machine (the plan file records reasons).
@@ -106,7 +106,7 @@ BoundResult solveFullFrom(const Scene& scene, const Skeleton& skeleton, const St
                           const BoundOptions& options, const Solution& init);
 
 /// Dispatches to the bound of kind.
-BoundResult solveBound(BoundKind kind, const Scene& scene, const Skeleton& skeleton,
+BoundResult solveBound(ProblemKind kind, const Scene& scene, const Skeleton& skeleton,
                        const StartState& start, const BoundOptions& options, std::mt19937_64& rng);
 
 }  // namespace baustelle::komo

@@ -591,7 +591,7 @@ Eigen::VectorXd initialiseFull(KomoProblem& full, const Solution& seq) {
   const Scene& scene = full.scene();
   const int n = full.options().slices_per_phase;
   const int S = full.numSlices() - 1;
-  if (seq.kind != BoundKind::kSequence || static_cast<int>(seq.times.size()) * n != S + n ||
+  if (seq.kind != ProblemKind::kSequence || static_cast<int>(seq.times.size()) * n != S + n ||
       seq.grasps.size() != static_cast<std::size_t>(full.numGrasps()))
     throw std::invalid_argument("komo: initialiseFull needs the P_seq solution of the skeleton");
   for (int g = 0; g < full.numGrasps(); ++g) {
@@ -727,7 +727,7 @@ void randomiseMobileBase(const KomoProblem& problem, Eigen::VectorXd& x, std::mt
     q_xy.x() = std::clamp(q_xy.x(), m.q_lower[0], m.q_upper[0]);
     q_xy.y() = std::clamp(q_xy.y(), m.q_lower[1], m.q_upper[1]);
     std::vector<int> slices;
-    if (problem.kind() == BoundKind::kPose) {
+    if (problem.kind() == ProblemKind::kPose) {
       slices.push_back(problem.actionSlice(ps.place));
     } else {
       for (int t = problem.actionSlice(ps.handover); t <= problem.actionSlice(ps.place); ++t)

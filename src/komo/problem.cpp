@@ -15,13 +15,13 @@
 
 namespace baustelle::komo {
 
-const char* boundName(BoundKind kind) {
+const char* problemName(ProblemKind kind) {
   switch (kind) {
-    case BoundKind::kPose:
+    case ProblemKind::kPose:
       return "pose";
-    case BoundKind::kSequence:
+    case ProblemKind::kSequence:
       return "seq";
-    case BoundKind::kFull:
+    case ProblemKind::kFull:
       return "full";
   }
   return "?";
@@ -42,7 +42,7 @@ Aabb inflated(const Aabb& box, double margin) {
 // Construction
 
 KomoProblem::KomoProblem(const Scene& scene, const Skeleton& skeleton, const StartState& start,
-                         BoundKind kind, const KomoOptions& options)
+                         ProblemKind kind, const KomoOptions& options)
     : scene_(scene), skeleton_(skeleton), start_(start), kind_(kind), options_(options) {
   if (skeleton_.empty()) throw std::invalid_argument("komo: empty skeleton");
   if (options_.slices_per_phase < 2)
@@ -52,7 +52,7 @@ KomoProblem::KomoProblem(const Scene& scene, const Skeleton& skeleton, const Sta
       throw std::invalid_argument(fmt::format("komo: start configuration of the {} has size {}",
                                               robotName(r), start_.q(r).size()));
   schedule_ = analyseSkeleton(skeleton_);
-  if (kind_ == BoundKind::kFull) {
+  if (kind_ == ProblemKind::kFull) {
     static_substeps_ = std::max(1, options_.collision_substeps);
     cross_substeps_ = std::max(1, options_.cross_substeps);
     substeps_ = std::lcm(static_substeps_, cross_substeps_);
@@ -111,7 +111,7 @@ void KomoProblem::buildSlices() {
     s.near_target.assign(ns, 0);
     return s;
   };
-  if (kind_ == BoundKind::kPose) {
+  if (kind_ == ProblemKind::kPose) {
     grasp_of_action_.assign(K, -1);
     int offset = 0;
     for (int k = 0; k < K; ++k) {
@@ -136,7 +136,7 @@ void KomoProblem::buildSlices() {
     grasp_offset_ = offset;
     return;
   }
-  const int n = kind_ == BoundKind::kSequence ? 1 : options_.slices_per_phase;
+  const int n = kind_ == ProblemKind::kSequence ? 1 : options_.slices_per_phase;
   const int S = K * n;
   for (int k = 0; k < K; ++k) action_slice_[k] = (k + 1) * n;
   const auto endOf = [&](int k) { return k < 0 ? 0 : (k < K ? action_slice_[k] : S); };
@@ -171,7 +171,7 @@ void KomoProblem::buildSlices() {
       // zero velocity makes equal): a margin-0 hinge there would duplicate the touch equality
       // with a kink at the solution. The normal margin otherwise (blended in between slices).
       auto& rule = s.tool_rule[i];
-      const bool full = kind_ == BoundKind::kFull;
+      const bool full = kind_ == ProblemKind::kFull;
       if ((t >= e_pick && t < e_ho) || (full && t == e_pick - 1) || t == e_ho) rule[kCrane] = 2;
       if ((t >= e_ho && t < e_pl) || (full && t == e_ho - 1) || t == e_pl) rule[kMobile] = 2;
       // At the approach and retreat poses the tool stands just off the part: margin 0.
@@ -321,7 +321,7 @@ void KomoProblem::buildObjectives() {
     }
   };
 
-  if (kind_ == BoundKind::kPose) {
+  if (kind_ == ProblemKind::kPose) {
     const int nqm = scene_.model(kMobile).nq;
     for (int k = 0; k < static_cast<int>(skeleton_.size()); ++k) {
       if (skeleton_[k].kind != ActionKind::kPlace) continue;
@@ -341,7 +341,7 @@ void KomoProblem::buildObjectives() {
   }
 
   const int S = numSlices() - 1;
-  const int n = kind_ == BoundKind::kSequence ? 1 : options_.slices_per_phase;
+  const int n = kind_ == ProblemKind::kSequence ? 1 : options_.slices_per_phase;
   for (int g = 0; g < numGrasps(); ++g) touch(g);
   for (const PartSchedule& p : schedule_) {
     const int part = p.part;
@@ -401,7 +401,7 @@ void KomoProblem::buildObjectives() {
       addGraspCols(f, p.crane_grasp);
     }
   }
-  if (kind_ == BoundKind::kFull && options_.approach_distance > 0) {
+  if (kind_ == ProblemKind::kFull && options_.approach_distance > 0) {
     // Pre-grasp and retreat: FK(tool) shifted back along the approach axis, times X_HP, equals
     // the part's pose from its current mode.
     const auto approach = [&](const char* what, int t, int g, int g_rhs, const Pose& X_rhs) {
@@ -439,7 +439,7 @@ void KomoProblem::buildObjectives() {
       addSliceCols(o, 1, kMobile);
     }
   }
-  if (kind_ == BoundKind::kFull) {
+  if (kind_ == ProblemKind::kFull) {
     const auto zeroVelocity = [&](int t, int r, const std::string& why) {
       Objective& o =
           add(Type::kZeroVelocity, Block::kEquality,
@@ -473,7 +473,7 @@ void KomoProblem::buildObjectives() {
   for (int t = 1; t <= S; ++t) {
     for (int r = 0; r < kNumRobots; ++r) {
       const int nq = scene_.model(r).nq;
-      if (kind_ == BoundKind::kSequence) {
+      if (kind_ == ProblemKind::kSequence) {
         Objective& o =
             add(Type::kCostStep, Block::kResidual, fmt::format("step {} @{}", robotName(r), t), nq);
         o.diagonal = true;
@@ -722,7 +722,7 @@ double KomoProblem::mobileToolTargetFactor(int slice, int sub) const {
   // still touches it, so its margin grows from 0 at the start to full at slice 1; after a
   // release it is 0 up to the retreat pose at slice 1 (between the placed neighbours) and full
   // from slice 2.
-  if (kind_ == BoundKind::kFull) {
+  if (kind_ == ProblemKind::kFull) {
     const double u = static_cast<double>(sub) / substeps_;
     const int ramp = start_.mobile_released ? 1 : 0;
     if (slice < ramp) f = 0.0;

@@ -69,10 +69,12 @@
 
 namespace baustelle::komo {
 
-/// Which bound a problem encodes (DESIGN.md 4).
-enum class BoundKind { kPose, kSequence, kFull };
+/// Which NLP a problem is (DESIGN.md 4): P_pose's place slices, P_seq's switch configurations or
+/// P_full's n_t slices per phase (P_RRT's paths and its smoothing live on P_full's grid). Which
+/// bound produced a result is a BoundKind (komo/bound.hpp).
+enum class ProblemKind { kPose, kSequence, kFull };
 /// "pose", "seq", "full".
-const char* boundName(BoundKind kind);
+const char* problemName(ProblemKind kind);
 
 /// Weights, margins and discretisation of the KOMO problems. Distances in m.
 struct KomoOptions {
@@ -118,15 +120,15 @@ struct GraspInfo {
 /// The KOMO NLP (file comment). Keeps references to the scene (which must outlive it).
 class KomoProblem final : public NlpProblem {
  public:
-  KomoProblem(const Scene& scene, const Skeleton& skeleton, const StartState& start, BoundKind kind,
-              const KomoOptions& options = {});
+  KomoProblem(const Scene& scene, const Skeleton& skeleton, const StartState& start,
+              ProblemKind kind, const KomoOptions& options = {});
 
   const NlpStructure& structure() const override { return structure_; }
   NlpBounds bounds() const override { return bounds_; }
   void evaluate(const Eigen::VectorXd& x, NlpEvaluation& out) override;
 
   // --- layout -----------------------------------------------------------------------------
-  BoundKind kind() const { return kind_; }
+  ProblemKind kind() const { return kind_; }
   const Scene& scene() const { return scene_; }
   const Skeleton& skeleton() const { return skeleton_; }
   const StartState& start() const { return start_; }
@@ -325,7 +327,7 @@ class KomoProblem final : public NlpProblem {
   const Scene& scene_;
   Skeleton skeleton_;
   StartState start_;
-  BoundKind kind_;
+  ProblemKind kind_;
   KomoOptions options_;
   std::vector<PartSchedule> schedule_;
   std::vector<int> action_slice_;

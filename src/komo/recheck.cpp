@@ -71,7 +71,7 @@ class Checker {
 
   RecheckReport run() {
     const int S = sol_.numSlices();
-    if (sol_.kind == BoundKind::kFull) {
+    if (sol_.kind == ProblemKind::kFull) {
       // substeps samples per slice interval, then bisection wherever the clearance at both ends
       // of a piece does not prove that nothing can meet inside it (file comment). The start is
       // not checked (it is the previous subgoal's end) and counts as clearance 0.
@@ -87,7 +87,7 @@ class Checker {
         }
       }
     } else {
-      for (int t = sol_.kind == BoundKind::kPose ? 0 : 1; t < S; ++t) sample(t, 0.0);
+      for (int t = sol_.kind == ProblemKind::kPose ? 0 : 1; t < S; ++t) sample(t, 0.0);
     }
     checkSwitches();
     return report_;
@@ -181,7 +181,7 @@ class Checker {
   // Where part p is at slice t (modes by the slice), and which robot holds it (-1 if none).
   Pose partPose(const PartTrack& p, int t, int& holder) const {
     holder = -1;
-    if (sol_.kind == BoundKind::kPose)
+    if (sol_.kind == ProblemKind::kPose)
       return t >= p.place ? scene_.X_WP_target[p.part] : scene_.X_WP_stock[p.part];
     if (t < p.pick) return scene_.X_WP_stock[p.part];
     if (t >= p.place) return scene_.X_WP_target[p.part];
@@ -322,7 +322,7 @@ class Checker {
   void checkSwitches() {
     for (const PartTrack& p : tracks_) {
       const std::string& id = scene_.design->parts[p.part].id;
-      if (sol_.kind == BoundKind::kPose) {
+      if (sol_.kind == ProblemKind::kPose) {
         if (p.mobile < 0 || p.place < 0) continue;
         checkPose(heldAt(p.mobile, p.place), scene_.X_WP_target[p.part], "place " + id);
         checkTouch(p.mobile, p.place);
@@ -350,7 +350,7 @@ class Checker {
       if (z_ho < z_top + o_.handover_margin - o_.position_tolerance)
         fail(fmt::format("preHandover {}: lowest point {:.4f} m, target top {:.4f} m", id, z_ho,
                          z_top));
-      if (sol_.kind == BoundKind::kFull) {
+      if (sol_.kind == ProblemKind::kFull) {
         zeroVelocity(kCrane, p.pick, "pick " + id);
         zeroVelocity(kCrane, p.handover, "handover " + id);
         zeroVelocity(kMobile, p.handover, "handover " + id);

@@ -6,7 +6,8 @@ Solution extractSolution(const KomoProblem& problem, const Eigen::VectorXd& x) {
   Solution s;
   s.kind = problem.kind();
   s.skeleton = problem.skeleton();
-  s.slices_per_phase = problem.kind() == BoundKind::kFull ? problem.options().slices_per_phase : 1;
+  s.slices_per_phase =
+      problem.kind() == ProblemKind::kFull ? problem.options().slices_per_phase : 1;
   s.phase_duration = problem.options().phase_duration;
   for (int t = 0; t < problem.numSlices(); ++t) s.times.push_back(problem.sliceTime(t));
   for (int r = 0; r < kNumRobots; ++r) {
@@ -24,7 +25,7 @@ Solution extractSolution(const KomoProblem& problem, const Eigen::VectorXd& x) {
     grasp.robot = info.robot;
     grasp.X_HP = problem.graspPose(x, g);
     const PartSchedule& ps = problem.schedule()[problem.scheduleIndex(info.part)];
-    if (problem.kind() == BoundKind::kPose) {
+    if (problem.kind() == ProblemKind::kPose) {
       grasp.begin = grasp.end = problem.actionSlice(ps.place);
     } else if (info.robot == kCrane) {
       grasp.begin = problem.actionSlice(ps.pick);
@@ -41,7 +42,7 @@ Solution extractSolution(const KomoProblem& problem, const Eigen::VectorXd& x) {
 nlohmann::json toJson(const Solution& s, const Design& design) {
   using nlohmann::json;
   json j;
-  j["bound"] = boundName(s.kind);
+  j["bound"] = problemName(s.kind);
   json skeleton = json::array();
   for (const Action& a : s.skeleton)
     skeleton.push_back({{"action", actionName(a.kind)}, {"part", design.parts.at(a.part).id}});

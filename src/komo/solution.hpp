@@ -17,7 +17,7 @@
 namespace baustelle::komo {
 
 struct Solution {
-  BoundKind kind = BoundKind::kSequence;
+  ProblemKind kind = ProblemKind::kSequence;
   Skeleton skeleton;
   /// Per slice: time in s. P_seq/P_full: slice 0 is the start; P_pose: one slice per place action
   /// (the slices are not a path).

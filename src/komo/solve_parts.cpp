@@ -11,10 +11,10 @@
 
 namespace baustelle::komo {
 
-BoundKind parseBoundKind(const std::string& name) {
-  if (name == "pose") return BoundKind::kPose;
-  if (name == "seq") return BoundKind::kSequence;
-  if (name == "full") return BoundKind::kFull;
+ProblemKind parseBoundKind(const std::string& name) {
+  if (name == "pose") return ProblemKind::kPose;
+  if (name == "seq") return ProblemKind::kSequence;
+  if (name == "full") return ProblemKind::kFull;
   throw InputError("--bound", name, "unknown bound (use pose, seq, full or rrt)");
 }
 
@@ -33,7 +33,7 @@ std::vector<int> resolvePartIds(const Design& design, const std::vector<std::str
 
 SolveReport solveParts(const Design& design, const RobotModel& crane, const RobotModel& mobile,
                        const std::vector<std::string>& parts,
-                       const std::vector<std::string>& placed, BoundKind bound,
+                       const std::vector<std::string>& placed, ProblemKind bound,
                        const SolvePartsOptions& options, std::uint64_t seed) {
   if (parts.empty()) throw InputError("--part", "", "no part to solve for");
   const std::vector<int> active = resolvePartIds(design, parts, "--part");
@@ -56,7 +56,7 @@ SolveReport solveParts(const Design& design, const RobotModel& crane, const Robo
   report.bound = bound;
   report.skeleton = formatSkeleton(skeleton, design);
   BoundResult result;
-  if (bound == BoundKind::kFull) {
+  if (bound == ProblemKind::kFull) {
     const BoundResult seq = solveSequence(scene, skeleton, start, options.bound, rng);
     result = solveFull(scene, skeleton, start, options.bound, rng, &seq);
     report.seq_seconds = seq.seconds;
@@ -86,10 +86,10 @@ nlohmann::json toJson(const SolveReport& r) {
   recheck["min_distance"] = std::isfinite(r.recheck.min_distance)
                                 ? nlohmann::json(r.recheck.min_distance)
                                 : nlohmann::json(nullptr);
-  return {{"bound", boundName(r.bound)}, {"feasible", r.feasible}, {"reason", r.reason},
-          {"skeleton", r.skeleton},      {"seconds", r.seconds},   {"seq_seconds", r.seq_seconds},
-          {"restarts", r.restarts},      {"solves", r.solves},     {"cost", r.cost},
-          {"violation", r.violation},    {"recheck", recheck},     {"solution", r.solution}};
+  return {{"bound", problemName(r.bound)}, {"feasible", r.feasible}, {"reason", r.reason},
+          {"skeleton", r.skeleton},        {"seconds", r.seconds},   {"seq_seconds", r.seq_seconds},
+          {"restarts", r.restarts},        {"solves", r.solves},     {"cost", r.cost},
+          {"violation", r.violation},      {"recheck", recheck},     {"solution", r.solution}};
 }
 
 }  // namespace baustelle::komo

@@ -27,7 +27,7 @@ struct SolvePartsOptions {
 
 /// What solveParts found.
 struct SolveReport {
-  BoundKind bound = BoundKind::kSequence;
+  ProblemKind bound = ProblemKind::kSequence;
   bool feasible = false;
   std::string reason;      ///< why not ("" when feasible)
   std::string skeleton;    ///< formatSkeleton of the solved skeleton
@@ -41,8 +41,8 @@ struct SolveReport {
   nlohmann::json solution;  ///< toJson(Solution) (null when no solve ran)
 };
 
-/// "pose", "seq" or "full" to a BoundKind; throws InputError("--bound", value, ...) otherwise.
-BoundKind parseBoundKind(const std::string& name);
+/// "pose", "seq" or "full" to a ProblemKind; throws InputError("--bound", value, ...) otherwise.
+ProblemKind parseBoundKind(const std::string& name);
 
 /// Design indices of part ids given with flag (e.g. "--part"). Throws InputError(flag, id, ...)
 /// for an unknown id or one listed twice.
@@ -54,7 +54,7 @@ std::vector<int> resolvePartIds(const Design& design, const std::vector<std::str
 /// and to be placed, or an empty part list.
 SolveReport solveParts(const Design& design, const RobotModel& crane, const RobotModel& mobile,
                        const std::vector<std::string>& parts,
-                       const std::vector<std::string>& placed, BoundKind bound,
+                       const std::vector<std::string>& placed, ProblemKind bound,
                        const SolvePartsOptions& options, std::uint64_t seed);
 
 /// JSON form of a report: {"bound", "feasible", "reason", "skeleton", "seconds", "seq_seconds",

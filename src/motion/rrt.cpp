@@ -450,10 +450,10 @@ RrtBoundResult solveRrt(const komo::Scene& scene, const komo::Skeleton& skeleton
   RrtBoundResult out;
   komo::BoundResult& bound = out.bound;
   RrtStats& stats = out.stats;
-  bound.kind = komo::BoundKind::kFull;
+  bound.kind = komo::ProblemKind::kFull;
   const komo::Solution& s = seq.solution;
   const int K = static_cast<int>(skeleton.size());
-  if (!seq.feasible || s.kind != komo::BoundKind::kSequence || s.skeleton != skeleton ||
+  if (!seq.feasible || s.kind != komo::ProblemKind::kSequence || s.skeleton != skeleton ||
       s.numSlices() != K + 1) {
     bound.reason = "P_RRT not attempted: " +
                    (seq.reason.empty() ? std::string("no P_seq solution") : seq.reason);
@@ -464,7 +464,7 @@ RrtBoundResult solveRrt(const komo::Scene& scene, const komo::Skeleton& skeleton
   const int n = std::max(2, options.komo.slices_per_phase);
 
   komo::Solution path;
-  path.kind = komo::BoundKind::kFull;
+  path.kind = komo::ProblemKind::kFull;
   path.skeleton = skeleton;
   path.slices_per_phase = n;
   path.phase_duration = options.komo.phase_duration;

@@ -34,7 +34,7 @@ RrtSolveReport solvePartsRrt(const Design& design, const RobotModel& crane,
 
   RrtSolveReport out;
   komo::SolveReport& report = out.report;
-  report.bound = komo::BoundKind::kFull;
+  report.bound = komo::ProblemKind::kFull;
   report.skeleton = komo::formatSkeleton(skeleton, design);
   const komo::BoundResult seq = komo::solveSequence(scene, skeleton, start, options.bound, rng);
   const RrtBoundResult result = solveRrt(scene, skeleton, start, options.bound, rrt, rng, seq);

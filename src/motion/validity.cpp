@@ -20,7 +20,8 @@ PhaseValidity::PhaseValidity(const komo::Scene& scene, const komo::Solution& seq
       tolerance_(tolerance),
       data_{RobotData(scene.model(kCrane)), RobotData(scene.model(kMobile))} {
   const int K = static_cast<int>(seq.skeleton.size());
-  if (seq.kind != komo::BoundKind::kSequence || phase < 0 || phase >= K || seq.numSlices() != K + 1)
+  if (seq.kind != komo::ProblemKind::kSequence || phase < 0 || phase >= K ||
+      seq.numSlices() != K + 1)
     throw std::invalid_argument("motion: PhaseValidity needs a P_seq solution and a phase in it");
   for (int r = 0; r < kNumRobots; ++r) {
     data_[r].X_WB = scene.robots[r].X_WB;

@@ -41,12 +41,12 @@ TEST(Allocation, EvaluateDoesNotAllocate) {
   const Scene scene = test::sceneFor(w, {part}, test::neighboursBelow(w.design, part));
   const Skeleton skeleton = sequentialSkeleton({part});
   const StartState start = siteStartState(w.layout);
-  KomoProblem pose(scene, skeleton, start, BoundKind::kPose);
+  KomoProblem pose(scene, skeleton, start, ProblemKind::kPose);
   EXPECT_EQ(mallocsDuring(pose, initialisePose(pose)), 0);
-  KomoProblem seq(scene, skeleton, start, BoundKind::kSequence);
+  KomoProblem seq(scene, skeleton, start, ProblemKind::kSequence);
   const Eigen::VectorXd xs = initialiseSequence(seq);
   EXPECT_EQ(mallocsDuring(seq, xs), 0);
-  KomoProblem full(scene, skeleton, start, BoundKind::kFull);
+  KomoProblem full(scene, skeleton, start, ProblemKind::kFull);
   EXPECT_EQ(mallocsDuring(full, initialiseFull(full, extractSolution(seq, xs))), 0);
   // The counter works: an allocation is seen.
   baustelle::testing::allocations = 0;

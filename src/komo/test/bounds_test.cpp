@@ -80,11 +80,11 @@ TEST(Bounds, AugmentedLagrangianAndIpoptAgree) {
     const Scene scene = test::sceneFor(w, {part}, test::neighboursBelow(w.design, part));
     const Skeleton skeleton = sequentialSkeleton({part});
     const StartState start = siteStartState(w.layout);
-    for (const BoundKind kind : {BoundKind::kPose, BoundKind::kSequence}) {
-      SCOPED_TRACE(std::string(boundName(kind)) + " part " + w.design.parts[part].id);
+    for (const ProblemKind kind : {ProblemKind::kPose, ProblemKind::kSequence}) {
+      SCOPED_TRACE(std::string(problemName(kind)) + " part " + w.design.parts[part].id);
       KomoProblem problem(scene, skeleton, start, kind, KomoOptions{});
       const Eigen::VectorXd x0 =
-          kind == BoundKind::kPose ? initialisePose(problem) : initialiseSequence(problem);
+          kind == ProblemKind::kPose ? initialisePose(problem) : initialiseSequence(problem);
       problem.fixGrasps(x0);
       NlpStart s;
       s.x = x0;
@@ -106,7 +106,7 @@ TEST(Bounds, AugmentedLagrangianAndIpoptAgree) {
       const NlpResult b = ipopt.solve(problem, s);
       EXPECT_EQ(a.feasible, b.feasible) << toString(a.status) << " " << a.maxViolation << " vs "
                                         << toString(b.status) << " " << b.maxViolation;
-      if (kind == BoundKind::kPose) {
+      if (kind == ProblemKind::kPose) {
         ASSERT_TRUE(a.feasible && b.feasible);
         EXPECT_NEAR(a.cost, b.cost, 1e-6 * a.cost);
         EXPECT_LT((a.x - b.x).lpNorm<Eigen::Infinity>(), 1e-4);
@@ -202,7 +202,7 @@ TEST(Bounds, RestartsRandomiseOnlyTheMobileBase) {
   const int part = 150;
   const Scene scene = test::sceneFor(w, {part}, {});
   KomoProblem problem(scene, sequentialSkeleton({part}), siteStartState(w.layout),
-                      BoundKind::kSequence);
+                      ProblemKind::kSequence);
   const Eigen::VectorXd x0 = initialiseSequence(problem);
   std::mt19937_64 a(9), b(9), c(10);
   Eigen::VectorXd xa = x0, xb = x0, xc = x0;

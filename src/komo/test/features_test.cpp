@@ -125,7 +125,7 @@ TEST(Features, PoseProblemJacobians) {
   for (const int part : {60, 330}) {
     const Scene scene = test::sceneFor(w, {part}, test::neighboursBelow(w.design, part));
     KomoProblem problem(scene, sequentialSkeleton({part}), siteStartState(w.layout),
-                        BoundKind::kPose, wideMargins());
+                        ProblemKind::kPose, wideMargins());
     const Eigen::VectorXd x0 = initialisePose(problem);
     std::mt19937_64 rng(part);
     for (int trial = 0; trial < 3; ++trial) {
@@ -141,7 +141,7 @@ TEST(Features, SequenceProblemJacobiansWithHeldParts) {
   const auto& w = test::pavilion();
   const Scene scene = test::sceneFor(w, {200, 201}, {});
   KomoProblem problem(scene, sequentialSkeleton({200, 201}), siteStartState(w.layout),
-                      BoundKind::kSequence, wideMargins());
+                      ProblemKind::kSequence, wideMargins());
   const Eigen::VectorXd x0 = initialiseSequence(problem);
   std::mt19937_64 rng(23);
   for (int trial = 0; trial < 3; ++trial) {
@@ -164,9 +164,9 @@ TEST(Features, FullProblemJacobians) {
   // As after a placement: P_full begins with the gripper's retreat.
   StartState start = siteStartState(w.layout);
   start.mobile_released = true;
-  KomoProblem seq(scene, skeleton, start, BoundKind::kSequence, wideMargins());
+  KomoProblem seq(scene, skeleton, start, ProblemKind::kSequence, wideMargins());
   const Eigen::VectorXd xs = initialiseSequence(seq);
-  KomoProblem full(scene, skeleton, start, BoundKind::kFull, wideMargins());
+  KomoProblem full(scene, skeleton, start, ProblemKind::kFull, wideMargins());
   const Eigen::VectorXd x0 = initialiseFull(full, extractSolution(seq, xs));
   std::mt19937_64 rng(29);
   const Eigen::VectorXd x = perturbed(full, x0, rng, 0.03);

@@ -99,7 +99,7 @@ TEST(Initialisation, FullCraneTravelsAboveThePlacedParts) {
     std::mt19937_64 rng(1);
     const BoundResult seq = solveSequence(scene, skeleton, start, options, rng);
     ASSERT_TRUE(seq.feasible) << part << ": " << seq.reason;
-    KomoProblem full(scene, skeleton, start, BoundKind::kFull, options.komo);
+    KomoProblem full(scene, skeleton, start, ProblemKind::kFull, options.komo);
     const Eigen::VectorXd x = initialiseFull(full, seq.solution);
     for (const KomoProblem::Violation& v : full.violations(x, 0.0)) {
       const bool crane = v.name.find("collision crane") != std::string::npos ||

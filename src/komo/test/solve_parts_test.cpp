@@ -12,7 +12,7 @@ TEST(SolveParts, SolvesAndReportsAsJson) {
   const auto& w = test::pavilion();
   SolvePartsOptions options;
   const SolveReport r = solveParts(w.design, w.crane, w.mobile, {"P301"}, {"P313", "P312"},
-                                   BoundKind::kSequence, options, 7);
+                                   ProblemKind::kSequence, options, 7);
   ASSERT_TRUE(r.feasible) << r.reason;
   EXPECT_TRUE(r.recheck.ok) << r.recheck.summary();
   const nlohmann::json j = toJson(r);
@@ -23,22 +23,23 @@ TEST(SolveParts, SolvesAndReportsAsJson) {
   EXPECT_EQ(j["solution"]["grasps"][0]["part"], "P301");
   // The same seed gives the same answer.
   const SolveReport again = solveParts(w.design, w.crane, w.mobile, {"P301"}, {"P313", "P312"},
-                                       BoundKind::kSequence, options, 7);
+                                       ProblemKind::kSequence, options, 7);
   EXPECT_EQ(toJson(again)["solution"], j["solution"]);
 }
 
 TEST(SolveParts, RejectsBadInput) {
   const auto& w = test::pavilion();
   const SolvePartsOptions options;
-  EXPECT_THROW(solveParts(w.design, w.crane, w.mobile, {"NOPE"}, {}, BoundKind::kPose, options, 1),
-               InputError);
   EXPECT_THROW(
-      solveParts(w.design, w.crane, w.mobile, {"P001"}, {"P001"}, BoundKind::kPose, options, 1),
+      solveParts(w.design, w.crane, w.mobile, {"NOPE"}, {}, ProblemKind::kPose, options, 1),
       InputError);
-  EXPECT_THROW(solveParts(w.design, w.crane, w.mobile, {}, {}, BoundKind::kPose, options, 1),
+  EXPECT_THROW(
+      solveParts(w.design, w.crane, w.mobile, {"P001"}, {"P001"}, ProblemKind::kPose, options, 1),
+      InputError);
+  EXPECT_THROW(solveParts(w.design, w.crane, w.mobile, {}, {}, ProblemKind::kPose, options, 1),
                InputError);
   EXPECT_THROW(parseBoundKind("rrt"), InputError);
-  EXPECT_EQ(parseBoundKind("full"), BoundKind::kFull);
+  EXPECT_EQ(parseBoundKind("full"), ProblemKind::kFull);
 }
 
 }  // namespace

@@ -164,7 +164,7 @@ TEST(Rrt, NarrowPassageFullFailsRrtWithSmoothingSucceeds) {
   BoundOptions options;
   // ... but P_full's interpolated initialisation runs the held part into wall A ...
   {
-    KomoProblem problem(c.scene, c.skeleton, c.start, BoundKind::kFull, options.komo);
+    KomoProblem problem(c.scene, c.skeleton, c.start, ProblemKind::kFull, options.komo);
     const Solution init = extractSolution(problem, initialiseFull(problem, c.seq.solution));
     const RecheckReport r = recheckSolution(c.scene, init);
     ASSERT_FALSE(r.ok);
@@ -186,7 +186,7 @@ TEST(Rrt, NarrowPassageFullFailsRrtWithSmoothingSucceeds) {
   // Shortcutting and smoothing only shorten the tool's and part's travel.
   EXPECT_LT(r.stats.path_length_shortcut, r.stats.path_length_before);
   EXPECT_GT(r.stats.path_length_after, 0.0);
-  EXPECT_EQ(r.bound.kind, BoundKind::kFull);
+  EXPECT_EQ(r.bound.kind, ProblemKind::kFull);
   EXPECT_EQ(r.bound.solution.numSlices(), 4 * options.komo.slices_per_phase + 1);
   EXPECT_TRUE(r.bound.rechecked && r.bound.recheck.ok) << r.bound.recheck.summary();
   const RecheckReport fine = recheckSolution(c.scene, r.bound.solution, fineRecheck(options));
@@ -303,7 +303,7 @@ TEST(Validity, AgreesWithTheRecheckAlongAPath) {
   const Case& c = slottedWallCase();
   ASSERT_TRUE(c.seq.feasible) << c.seq.reason;
   BoundOptions options;
-  KomoProblem problem(c.scene, c.skeleton, c.start, BoundKind::kFull, options.komo);
+  KomoProblem problem(c.scene, c.skeleton, c.start, ProblemKind::kFull, options.komo);
   const Solution init = extractSolution(problem, initialiseFull(problem, c.seq.solution));
   const int n = options.komo.slices_per_phase;
   PhaseValidity validity(c.scene, c.seq.solution, 2, 1e-3);

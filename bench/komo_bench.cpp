@@ -77,18 +77,18 @@ void BM_PavilionTable(benchmark::State& state) {
       const StartState start = siteStartState(w.layout);
       BoundOptions options;
       std::mt19937_64 rng(1);
-      const auto record = [](Row& row, const BoundResult& r) {
+      const auto record = [](Row& row, const BoundVerdict& r) {
         ++row.n;
         row.ok += r.feasible;
         row.ok_first += r.feasible && r.restarts == 0;
         row.restarts += r.restarts;
         row.time.push_back(r.seconds);
       };
-      const BoundResult p = solvePose(scene, skeleton, start, options, rng);
-      const BoundResult s = solveSequence(scene, skeleton, start, options, rng);
+      const BoundVerdict p = solvePose(scene, skeleton, start, options, rng);
+      const BoundVerdict s = solveSequence(scene, skeleton, start, options, rng);
       record(pose, p);
       record(seq, s);
-      BoundResult f;
+      BoundVerdict f;
       if (s.feasible) {
         f = solveFull(scene, skeleton, start, options, rng, &s);
         record(full, f);
@@ -181,14 +181,14 @@ void BM_PavilionParts(benchmark::State& state) {
       const StartState start = siteStartState(w.layout);
       const BoundOptions options;
       std::mt19937_64 rng(1);
-      const BoundResult p = solvePose(scene, skeleton, start, options, rng);
-      const BoundResult s = solveSequence(scene, skeleton, start, options, rng);
-      const BoundResult f = solveFull(scene, skeleton, start, options, rng, &s);
+      const BoundVerdict p = solvePose(scene, skeleton, start, options, rng);
+      const BoundVerdict s = solveSequence(scene, skeleton, start, options, rng);
+      const BoundVerdict f = solveFull(scene, skeleton, start, options, rng, &s);
       std::printf("%s (z %.2f, %zu neighbours below placed)\n", id.c_str(),
                   w.design.parts[part].X_WP.translation().z(),
                   neighboursBelow(w.design, part).size());
-      for (const BoundResult* r : {&p, &s, &f})
-        std::printf("  %-4s %d %.4f s rst %d viol %.3g  %s\n", problemName(r->kind), r->feasible,
+      for (const BoundVerdict* r : {&p, &s, &f})
+        std::printf("  %-4s %d %.4f s rst %d viol %.3g  %s\n", boundName(r->kind), r->feasible,
                     r->seconds, r->restarts, r->violation, r->reason.c_str());
     }
   }
@@ -213,7 +213,7 @@ void BM_PavilionAllParts(benchmark::State& state) {
       const StartState start = siteStartState(w.layout);
       const BoundOptions options;
       std::mt19937_64 rng(1);
-      const BoundResult s = solveSequence(scene, skeleton, start, options, rng);
+      const BoundVerdict s = solveSequence(scene, skeleton, start, options, rng);
       seq_time.push_back(s.seconds);
       seq_ok += s.feasible;
       seq_first += s.feasible && s.restarts == 0;
@@ -225,7 +225,7 @@ void BM_PavilionAllParts(benchmark::State& state) {
         std::fflush(stdout);
         continue;
       }
-      const BoundResult f = solveFull(scene, skeleton, start, options, rng, &s);
+      const BoundVerdict f = solveFull(scene, skeleton, start, options, rng, &s);
       full_time.push_back(f.seconds);
       full_ok += f.feasible;
       if (!f.feasible) {
@@ -260,13 +260,14 @@ void BM_Bound(benchmark::State& state) {
   const StartState start = siteStartState(w.layout);
   const BoundOptions options;
   std::mt19937_64 rng(1);
-  const BoundResult seq = solveSequence(scene, skeleton, start, options, rng);
+  const BoundVerdict seq = solveSequence(scene, skeleton, start, options, rng);
   int feasible = 0;
   for (auto _ : state) {
     std::mt19937_64 r(1);
-    const BoundResult res = kKind == ProblemKind::kFull
-                                ? solveFull(scene, skeleton, start, options, r, &seq)
-                                : solveBound(kKind, scene, skeleton, start, options, r);
+    const BoundVerdict res =
+        kKind == ProblemKind::kFull   ? solveFull(scene, skeleton, start, options, r, &seq)
+        : kKind == ProblemKind::kPose ? solvePose(scene, skeleton, start, options, r)
+                                      : solveSequence(scene, skeleton, start, options, r);
     feasible += res.feasible;
     benchmark::DoNotOptimize(res.cost);
   }

@@ -104,25 +104,24 @@ void BM_RrtPavilionSurvey(benchmark::State& state) {
       const StartState start = siteStartState(w.layout);
       BoundOptions options;
       std::mt19937_64 rng(1);
-      const BoundResult seq = solveSequence(scene, skeleton, start, options, rng);
+      const BoundVerdict seq = solveSequence(scene, skeleton, start, options, rng);
       if (!seq.feasible) {
         std::printf("%-10s | P_seq infeasible, skipped\n", id.c_str());
         continue;
       }
       if (walled) addSlottedWall(scene, seq.solution);
       ++placements;
-      const BoundResult full = solveFull(scene, skeleton, start, options, rng, &seq);
+      const BoundVerdict full = solveFull(scene, skeleton, start, options, rng, &seq);
       motion::RrtOptions ours;
       std::mt19937_64 rng_rrt(2);
-      const motion::RrtBoundResult r =
-          motion::solveRrt(scene, skeleton, start, options, ours, rng_rrt, seq);
+      const motion::RrtRun r = motion::runRrt(scene, skeleton, start, options, ours, rng_rrt, seq);
       motion::RrtOptions defaults;
       defaults.ompl_defaults = true;
       defaults.smooth = false;
       defaults.t_max = 5.0;
       std::mt19937_64 rng_ompl(2);
-      const motion::RrtBoundResult d =
-          motion::solveRrt(scene, skeleton, start, options, defaults, rng_ompl, seq);
+      const motion::RrtRun d =
+          motion::runRrt(scene, skeleton, start, options, defaults, rng_ompl, seq);
       if (!full.feasible) ++full_failed;
       if (!full.feasible && r.bound.feasible) ++rescued;
       if (r.bound.feasible) ++rrt_ok;
@@ -177,7 +176,7 @@ void BM_ValidityCheck(benchmark::State& state) {
   const Scene scene = sceneFor(w, part);
   const Skeleton skeleton = sequentialSkeleton({part});
   std::mt19937_64 rng(1);
-  const BoundResult seq = solveSequence(scene, skeleton, siteStartState(w.layout), {}, rng);
+  const BoundVerdict seq = solveSequence(scene, skeleton, siteStartState(w.layout), {}, rng);
   if (!seq.feasible) {
     state.SkipWithError("P_seq infeasible");
     return;
@@ -196,7 +195,7 @@ void BM_ValidityCheck(benchmark::State& state) {
     }
   if (state.range(0) == 1) {
     // Valid states: the handover phase of the P_full path (every pair is then evaluated).
-    const BoundResult full =
+    const BoundVerdict full =
         solveFull(scene, skeleton, siteStartState(w.layout), BoundOptions{}, rng, &seq);
     if (!full.feasible) {
       state.SkipWithError("P_full infeasible");

@@ -8,6 +8,7 @@
 #include <fstream>
 #include "cli/command.hpp"
 #include "core/error.hpp"
+#include "plan/plan_io.hpp"
 
 #include "design/generate.hpp"
 #include "design/io.hpp"
@@ -43,18 +44,14 @@ namespace {
 
 /// Per part: placement step / (placed - 1) from a plan file's "placements"; 1 for the rest.
 std::vector<double> placementOrderValues(const Design& design, const std::string& plan_path) {
-  const nlohmann::json plan = readJsonFile(plan_path);
-  if (!plan.is_object() || !plan.contains("placements") || !plan["placements"].is_array())
-    throw InputError(plan_path, "placements", "missing: not a baustelle plan file");
-  const nlohmann::json& placements = plan["placements"];
+  const std::vector<plan::Placement> placements = plan::readPlanFile(plan_path).placements;
   std::vector<double> values(design.parts.size(), 1.0);
   const double last = std::max<double>(1.0, static_cast<double>(placements.size()) - 1.0);
   for (std::size_t k = 0; k < placements.size(); ++k) {
-    const std::string id = placements[k].value("part", "");
-    const int i = design.indexOf(id);
+    const int i = design.indexOf(placements[k].part);
     if (i < 0)
-      throw InputError(plan_path, fmt::format("placements[{}]", k),
-                       fmt::format("part '{}' is not in the design", id));
+      throw InputError(plan_path, fmt::format("/placements/{}/part", k),
+                       fmt::format("part '{}' is not in the design", placements[k].part));
     values[i] = static_cast<double>(k) / last;
   }
   return values;

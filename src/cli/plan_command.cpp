@@ -16,7 +16,10 @@
 #include "design/io.hpp"
 #include "logic/construction.hpp"
 #include "logic/pddl_parser.hpp"
+#include "plan/plan_design.hpp"
+#include "plan/plan_io.hpp"
 #include "planner/planner.hpp"
+#include "planner/statistics.hpp"
 #include "robot/urdf.hpp"
 
 namespace baustelle::cli {
@@ -27,7 +30,7 @@ namespace {
 /// default pavilion.
 Design chooseDesign(const std::string& file, const std::string& generator,
                     const std::vector<std::string>& params, std::uint64_t design_seed,
-                    const nlohmann::json* resume, const std::string& resume_file,
+                    const plan::Plan* resume, const std::string& resume_file,
                     std::string& design_file) {
   if (!file.empty()) {
     design_file = file;
@@ -36,19 +39,8 @@ Design chooseDesign(const std::string& file, const std::string& generator,
   if (!generator.empty())
     return generateDesign(generator, parseParams(generator, params), design_seed);
   if (resume) {
-    const nlohmann::json& d = resume->at("design");
-    if (d.contains("file") && d["file"].is_string()) {
-      design_file = d["file"].get<std::string>();
-      return loadDesign(design_file);
-    }
-    if (d.contains("origin") && d["origin"].is_object()) {
-      const nlohmann::json& o = d["origin"];
-      GeneratorParams p;
-      for (const auto& [k, v] : o.at("params").items()) p[k] = v.get<double>();
-      return generateDesign(o.at("generator").get<std::string>(), p,
-                            o.at("seed").get<std::uint64_t>());
-    }
-    throw InputError(resume_file, "design", "names neither a file nor a generator; pass --design");
+    if (resume->header.design.file) design_file = *resume->header.design.file;
+    return plan::loadPlanDesign(resume->header, resume_file, "", false);
   }
   return generateDesign("buga", {}, 1);
 }
@@ -170,8 +162,8 @@ void addPlanCommand(CLI::App& app, int* exit_code) {
       if (a->out.empty() && a->resume.empty())
         throw InputError("--out", "", "required (or --resume PLAN to continue that file)");
       const std::string out = a->out.empty() ? a->resume : a->out;
-      std::unique_ptr<nlohmann::json> resume;
-      if (!a->resume.empty()) resume = std::make_unique<nlohmann::json>(readJsonFile(a->resume));
+      std::unique_ptr<plan::Plan> resume;
+      if (!a->resume.empty()) resume = std::make_unique<plan::Plan>(plan::readPlanFile(a->resume));
 
       const std::optional<PsiKind> psi = parsePsiKind(a->psi);
       if (!psi)
@@ -213,7 +205,7 @@ void addPlanCommand(CLI::App& app, int* exit_code) {
       }
       if (!r.complete) {
         std::fprintf(stderr, "error: %zu parts could not be placed:\n", r.unplaced.size());
-        for (const planner::Unplaced& u : r.unplaced)
+        for (const plan::Unplaced& u : r.unplaced)
           std::fprintf(stderr, "  %s: %s\n", u.part.c_str(), u.reason.c_str());
         return kNo;
       }

@@ -15,6 +15,8 @@
 #include "core/file.hpp"
 #include "design/generate.hpp"
 #include "design/io.hpp"
+#include "plan/plan_design.hpp"
+#include "plan/plan_io.hpp"
 #include "report/run_report.hpp"
 #include "stability/report.hpp"
 #include "verify/frames.hpp"
@@ -24,31 +26,10 @@ namespace baustelle::cli {
 
 namespace {
 
-// The plan's design without the verifier (for --frames, where the robots are not needed):
-// --design, else design.file (as given, or beside the plan), else regenerated from its origin.
-Design planDesign(const nlohmann::json& plan, const std::string& plan_file,
-                  const std::string& design_override) {
-  if (!design_override.empty()) return loadDesign(design_override);
-  const nlohmann::json d = plan.value("design", nlohmann::json::object());
-  if (d.contains("file") && d["file"].is_string()) {
-    const std::filesystem::path file = d["file"].get<std::string>();
-    const std::filesystem::path beside = std::filesystem::path(plan_file).parent_path() / file;
-    if (std::filesystem::exists(file)) return loadDesign(file);
-    if (file.is_relative() && std::filesystem::exists(beside)) return loadDesign(beside);
-  }
-  if (d.contains("origin") && d["origin"].is_object()) {
-    const nlohmann::json& o = d["origin"];
-    return generateDesign(o.value("generator", ""), o.value("params", GeneratorParams{}),
-                          o.value("seed", uint64_t{1}));
-  }
-  throw InputError(plan_file, "/design",
-                   "neither design.file nor design.origin can be used: give --design FILE");
-}
-
 // Per placement step: does the structure of the first k+1 placed parts stand (rigid-block LP)?
 std::vector<std::optional<bool>> stabilityOf(const Design& design, const RunData& run) {
   std::vector<int> order;
-  for (const std::string& id : run.placement_part) order.push_back(design.indexOf(id));
+  for (const plan::Placement& p : run.plan.placements) order.push_back(design.indexOf(p.part));
   const StabilityModel model = makeStabilityModel(design);
   std::vector<std::optional<bool>> stands;
   for (const StateReport& r : reportSequence(model, order))
@@ -95,8 +76,8 @@ void addReportCommand(CLI::App& app, int* exit_code) {
       std::string note;
       for (size_t k = 0; k < plans->size(); ++k) {
         const std::string& path = (*plans)[k];
-        const nlohmann::json plan = readJsonFile(path);
-        runs.push_back(parseRun(plan, path));
+        runs.push_back(runData(plan::readPlanFile(path), path));
+        const plan::Plan& plan = runs.back().plan;
         if (k == 0 && frames->empty()) {
           // The verifier's reading of the plan (design hash and URDFs checked) and its frames.
           const verify::PlanContext context = verify::loadPlan(path, *design, dataPath(""));
@@ -104,7 +85,9 @@ void addReportCommand(CLI::App& app, int* exit_code) {
           replay = replayFromFrames(
               verify::exportFrames(context, {.stride = *stride, .only_moving = true}), path);
         } else {
-          designs.push_back(std::make_unique<Design>(planDesign(plan, path, *design)));
+          // Without the verifier: the robots are not needed, nor is the design's hash checked.
+          designs.push_back(
+              std::make_unique<Design>(plan::loadPlanDesign(plan.header, path, *design, false)));
           if (k == 0) {
             nlohmann::json doc = readJsonFile(*frames);
             // Frames name their design; refuse another design's frames (parts would not match).
@@ -128,8 +111,8 @@ void addReportCommand(CLI::App& app, int* exit_code) {
                                    : fmt::format("{}: {} run{}", designs[0]->name, runs.size(),
                                                  runs.size() == 1 ? "" : "s");
       page.subtitle = fmt::format("3-D view: {} ({}), {} of {} parts placed{}.", first.file,
-                                  first.label, first.placement_part.size(), designs[0]->size(),
-                                  first.complete ? "" : " (incomplete plan)");
+                                  first.label, first.plan.placements.size(), designs[0]->size(),
+                                  first.plan.status.complete ? "" : " (incomplete plan)");
       page.note = note;
       page.figures = runFigures(runs, design_ptrs);
       comparisonTable(runs, page.table_header, page.table_rows);

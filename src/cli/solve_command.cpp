@@ -13,8 +13,7 @@
 #include "core/error.hpp"
 #include "core/file.hpp"
 #include "design/io.hpp"
-#include "komo/solve_parts.hpp"
-#include "motion/solve_parts.hpp"
+#include "planner/solve_parts.hpp"
 #include "robot/urdf.hpp"
 
 namespace baustelle::cli {
@@ -53,8 +52,7 @@ void addSolveCommand(CLI::App& app, int* exit_code) {
     std::string mobile_urdf = dataPath("robots/mobile.urdf");
     uint64_t seed = 1;
     bool json = false;
-    komo::SolvePartsOptions options;
-    motion::RrtOptions rrt;
+    planner::SolvePartsOptions options;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("--design", a->design, "design file")->required();
@@ -79,17 +77,17 @@ void addSolveCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--t-max-full", a->options.bound.t_max_full, "s: budget of P_full")
       ->capture_default_str();
   cmd->add_flag("!--no-restarts", a->options.bound.restarts, "disable stochastic restarts");
-  cmd->add_option("--rrt-resolution", a->rrt.resolution,
+  cmd->add_option("--rrt-resolution", a->options.rrt.resolution,
                   "m: rrt: tool and held-part travel between checked states")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--rrt-iterations", a->rrt.max_iterations,
+  cmd->add_option("--rrt-iterations", a->options.rrt.max_iterations,
                   "rrt: RRT-Connect iterations per phase (the reproducible budget)")
       ->capture_default_str()
       ->check(CLI::PositiveNumber);
-  cmd->add_option("--t-max-rrt", a->rrt.t_max, "s: rrt: time limit per phase (safety net)")
+  cmd->add_option("--t-max-rrt", a->options.rrt.t_max, "s: rrt: time limit per phase (safety net)")
       ->capture_default_str();
-  cmd->add_flag("!--no-smooth", a->rrt.smooth,
+  cmd->add_flag("!--no-smooth", a->options.rrt.smooth,
                 "rrt: return the shortcut path, no P_full smoothing");
   cmd->add_option("--crane-urdf", a->crane_urdf, "crane model")->capture_default_str();
   cmd->add_option("--mobile-urdf", a->mobile_urdf, "mobile manipulator model")
@@ -97,29 +95,15 @@ void addSolveCommand(CLI::App& app, int* exit_code) {
   cmd->add_flag("--json", a->json, "print the report as JSON");
   cmd->callback([=] {
     *exit_code = runGuarded([&] {
-      const bool rrt = a->bound == "rrt";
-      const komo::ProblemKind bound =
-          rrt ? komo::ProblemKind::kFull : komo::parseBoundKind(a->bound);
+      const BoundKind bound = planner::parseSolveBound(a->bound);
       const Design design = loadDesign(a->design);
       const RobotModel crane = loadUrdf(a->crane_urdf);
       const RobotModel mobile = loadUrdf(a->mobile_urdf);
-      komo::SolveReport report;
-      nlohmann::json rrt_stats;
-      if (rrt) {
-        const motion::RrtSolveReport r =
-            motion::solvePartsRrt(design, crane, mobile, splitIds(a->parts), splitIds(a->placed),
-                                  a->options, a->rrt, a->seed);
-        report = r.report;
-        rrt_stats = motion::toJson(r.stats);
-      } else {
-        report = komo::solveParts(design, crane, mobile, splitIds(a->parts), splitIds(a->placed),
-                                  bound, a->options, a->seed);
-      }
-      nlohmann::json doc = komo::toJson(report);
-      if (rrt) {
-        doc["bound"] = "rrt";
-        doc["rrt"] = rrt_stats;
-      }
+      const planner::SolveReport report =
+          planner::solveParts(design, crane, mobile, splitIds(a->parts), splitIds(a->placed), bound,
+                              a->options, a->seed);
+      const komo::BoundVerdict& v = report.verdict;
+      nlohmann::json doc = planner::toJson(report, design);
       doc["format"] = "baustelle-solve";
       doc["version"] = 1;
       doc["design"] = {{"name", design.name}, {"source", design.source}};
@@ -131,20 +115,21 @@ void addSolveCommand(CLI::App& app, int* exit_code) {
         std::printf("%s\n", doc.dump(2).c_str());
       } else {
         std::printf("%s: %s in %.3f s, %d restarts, %d solves, cost %.4g, violation %.2g\n",
-                    a->bound.c_str(), report.feasible ? "feasible" : "INFEASIBLE", report.seconds,
-                    report.restarts, report.solves, report.cost, report.violation);
+                    a->bound.c_str(), v.feasible ? "feasible" : "INFEASIBLE", report.seconds,
+                    report.restarts, report.solves, v.cost, v.violation);
         std::printf("skeleton: %s\n", report.skeleton.c_str());
-        if (rrt && rrt_stats["used"].get<bool>())
+        const nlohmann::json& rrt_stats = v.details;
+        if (bound == BoundKind::kRrt && rrt_stats.at("used").get<bool>())
           std::printf("rrt: %d phases in %.3f s, trees %s, tool travel %.2f m -> %.2f m, %s\n",
-                      rrt_stats["phases"].get<int>(), rrt_stats["rrt_seconds"].get<double>(),
-                      rrt_stats["tree_sizes"].dump().c_str(),
-                      rrt_stats["path_length_before"].get<double>(),
-                      rrt_stats["path_length_after"].get<double>(),
-                      rrt_stats["smoothed"].get<bool>() ? "smoothed by P_full"
-                                                        : "shortcut path (not smoothed)");
-        if (!report.feasible) std::printf("reason: %s\n", report.reason.c_str());
+                      rrt_stats.at("phases").get<int>(), rrt_stats.at("rrt_seconds").get<double>(),
+                      rrt_stats.at("tree_sizes").dump().c_str(),
+                      rrt_stats.at("path_length_before").get<double>(),
+                      rrt_stats.at("path_length_after").get<double>(),
+                      rrt_stats.at("smoothed").get<bool>() ? "smoothed by P_full"
+                                                           : "shortcut path (not smoothed)");
+        if (!v.feasible) std::printf("reason: %s\n", v.reason.c_str());
       }
-      return report.feasible ? kOk : kNo;
+      return v.feasible ? kOk : kNo;
     });
   });
 }

@@ -34,16 +34,17 @@ IpoptOptions defaultBoundIpoptOptions() {
 
 namespace {
 
-const char* boundTitle(ProblemKind kind) {
+/// The bound that solves problems of a kind alone (P_RRT's problems are P_full's).
+BoundKind boundOf(ProblemKind kind) {
   switch (kind) {
     case ProblemKind::kPose:
-      return "P_pose";
+      return BoundKind::kPose;
     case ProblemKind::kSequence:
-      return "P_seq";
+      return BoundKind::kSeq;
     case ProblemKind::kFull:
-      return "P_full";
+      return BoundKind::kFull;
   }
-  return "?";
+  return BoundKind::kFull;
 }
 
 NlpResult runSolver(const BoundOptions& options, NlpProblem& problem, const Eigen::VectorXd& x,
@@ -82,7 +83,7 @@ RecheckOptions recheckOptions(const BoundOptions& options) {
 
 // One solve plus the re-check; fills the result's solution, numbers and (on failure) reason.
 bool solveOnce(KomoProblem& problem, const Eigen::VectorXd& x, const BoundOptions& options,
-               double budget, AugmentedLagrangianSolver& al, BoundResult& out) {
+               double budget, AugmentedLagrangianSolver& al, BoundVerdict& out) {
   out.last = runSolver(options, problem, x, budget, al);
   ++out.solves;
   out.cost = out.last.cost;
@@ -109,12 +110,12 @@ bool solveOnce(KomoProblem& problem, const Eigen::VectorXd& x, const BoundOption
   return true;
 }
 
-BoundResult solveWithRestarts(ProblemKind kind, const Scene& scene, const Skeleton& skeleton,
-                              const StartState& start, const BoundOptions& options,
-                              std::mt19937_64& rng) {
+BoundVerdict solveWithRestarts(ProblemKind kind, const Scene& scene, const Skeleton& skeleton,
+                               const StartState& start, const BoundOptions& options,
+                               std::mt19937_64& rng) {
   const Stopwatch clock;
-  BoundResult out;
-  out.kind = kind;
+  BoundVerdict out;
+  out.kind = boundOf(kind);
   const double t_max = kind == ProblemKind::kPose ? options.t_max_pose : options.t_max_seq;
   KomoProblem problem(scene, skeleton, start, kind, options.komo);
   Eigen::VectorXd x =
@@ -133,31 +134,31 @@ BoundResult solveWithRestarts(ProblemKind kind, const Scene& scene, const Skelet
   out.seconds = clock.seconds();
   if (!out.feasible)
     out.reason = fmt::format("{} infeasible after {} solve(s) ({} restart(s)); last: {}",
-                             boundTitle(kind), out.solves, out.restarts, out.reason);
+                             boundTitle(boundOf(kind)), out.solves, out.restarts, out.reason);
   return out;
 }
 
 }  // namespace
 
-BoundResult solvePose(const Scene& scene, const Skeleton& skeleton, const StartState& start,
-                      const BoundOptions& options, std::mt19937_64& rng) {
+BoundVerdict solvePose(const Scene& scene, const Skeleton& skeleton, const StartState& start,
+                       const BoundOptions& options, std::mt19937_64& rng) {
   return solveWithRestarts(ProblemKind::kPose, scene, skeleton, start, options, rng);
 }
 
-BoundResult solveSequence(const Scene& scene, const Skeleton& skeleton, const StartState& start,
-                          const BoundOptions& options, std::mt19937_64& rng) {
+BoundVerdict solveSequence(const Scene& scene, const Skeleton& skeleton, const StartState& start,
+                           const BoundOptions& options, std::mt19937_64& rng) {
   return solveWithRestarts(ProblemKind::kSequence, scene, skeleton, start, options, rng);
 }
 
-BoundResult solveFull(const Scene& scene, const Skeleton& skeleton, const StartState& start,
-                      const BoundOptions& options, std::mt19937_64& rng, const BoundResult* seq) {
-  BoundResult own_seq;
+BoundVerdict solveFull(const Scene& scene, const Skeleton& skeleton, const StartState& start,
+                       const BoundOptions& options, std::mt19937_64& rng, const BoundVerdict* seq) {
+  BoundVerdict own_seq;
   if (seq == nullptr) {
     own_seq = solveSequence(scene, skeleton, start, options, rng);
     seq = &own_seq;
   }
-  BoundResult out;
-  out.kind = ProblemKind::kFull;
+  BoundVerdict out;
+  out.kind = BoundKind::kFull;
   if (!seq->feasible || seq->solution.kind != ProblemKind::kSequence) {
     out.reason = "P_full not attempted: " +
                  (seq->reason.empty() ? std::string("no P_seq solution") : seq->reason);
@@ -173,10 +174,10 @@ BoundResult solveFull(const Scene& scene, const Skeleton& skeleton, const StartS
   return out;
 }
 
-BoundResult solveFullFrom(const Scene& scene, const Skeleton& skeleton, const StartState& start,
-                          const BoundOptions& options, const Solution& init) {
-  BoundResult out;
-  out.kind = ProblemKind::kFull;
+BoundVerdict solveFullFrom(const Scene& scene, const Skeleton& skeleton, const StartState& start,
+                           const BoundOptions& options, const Solution& init) {
+  BoundVerdict out;
+  out.kind = BoundKind::kFull;
   const Stopwatch clock;
   KomoProblem problem(scene, skeleton, start, ProblemKind::kFull, options.komo);
   if (init.kind != ProblemKind::kFull || init.numSlices() != problem.numSlices() ||
@@ -198,17 +199,39 @@ BoundResult solveFullFrom(const Scene& scene, const Skeleton& skeleton, const St
   return out;
 }
 
-BoundResult solveBound(ProblemKind kind, const Scene& scene, const Skeleton& skeleton,
-                       const StartState& start, const BoundOptions& options, std::mt19937_64& rng) {
-  switch (kind) {
-    case ProblemKind::kPose:
-      return solvePose(scene, skeleton, start, options, rng);
-    case ProblemKind::kSequence:
-      return solveSequence(scene, skeleton, start, options, rng);
-    case ProblemKind::kFull:
-      return solveFull(scene, skeleton, start, options, rng);
-  }
-  return {};
+BoundBudget PoseBound::defaultBudget() const {
+  return {.max_restarts = options_.max_restarts, .t_max = options_.t_max_pose};
+}
+
+BoundVerdict PoseBound::solve(const BoundQuery& q, const BoundBudget& budget,
+                              std::mt19937_64& rng) {
+  BoundOptions o = options_;
+  o.max_restarts = budget.max_restarts;
+  o.t_max_pose = budget.t_max;
+  return solvePose(*q.scene, *q.skeleton, *q.start, o, rng);
+}
+
+BoundBudget SequenceBound::defaultBudget() const {
+  return {.max_restarts = options_.max_restarts, .t_max = options_.t_max_seq};
+}
+
+BoundVerdict SequenceBound::solve(const BoundQuery& q, const BoundBudget& budget,
+                                  std::mt19937_64& rng) {
+  BoundOptions o = options_;
+  o.max_restarts = budget.max_restarts;
+  o.t_max_seq = budget.t_max;
+  return solveSequence(*q.scene, *q.skeleton, *q.start, o, rng);
+}
+
+BoundBudget FullBound::defaultBudget() const { return {.t_max = options_.t_max_full}; }
+
+BoundVerdict FullBound::solve(const BoundQuery& q, const BoundBudget& budget,
+                              std::mt19937_64& rng) {
+  BoundOptions o = options_;
+  o.t_max_full = budget.t_max;
+  const BoundVerdict* seq =
+      q.previous != nullptr && q.previous->kind == BoundKind::kSeq ? q.previous : nullptr;
+  return solveFull(*q.scene, *q.skeleton, *q.start, o, rng, seq);
 }
 
 }  // namespace baustelle::komo

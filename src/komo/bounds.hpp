@@ -1,9 +1,8 @@
 #pragma once
-// The geometric bounds of DESIGN.md 4 behind one interface (OMPL-like: problem description in,
-// verdict out, the caller never needs to know which solver ran):
-//   skeleton + scene (world state) + start + options (budget) + RNG -> BoundResult
-// with the verdict (feasible or not, and why), cost, constraint violation, time, restarts,
-// solves, the solution and its independent re-check.
+// The KOMO bounds of DESIGN.md 4: solver functions (skeleton + scene (world state) + start +
+// options + RNG -> BoundVerdict, with the verdict, cost, constraint violation, time, restarts,
+// solves, the solution and its independent re-check) and, over them, PoseBound, SequenceBound
+// and FullBound, the hierarchy's komo::Bound implementations (komo/bound.hpp).
 //
 //   P_pose  solvePose      per place action one slice: the mobile robot holds the part exactly at
 //                          its target (fitPose, touch), collision-free against what is placed
@@ -21,6 +20,7 @@
 #include <random>
 #include <string>
 
+#include "komo/bound.hpp"
 #include "komo/problem.hpp"
 #include "komo/recheck.hpp"
 #include "komo/scene.hpp"
@@ -64,49 +64,69 @@ struct BoundOptions {
   RecheckOptions recheck_options;
 };
 
-/// The verdict of a bound.
-struct BoundResult {
-  ProblemKind kind = ProblemKind::kPose;
-  bool feasible = false;
-  /// Why infeasible ("" when feasible); no wall times (those are in seconds), so the same
-  /// solve gives the same reason on any machine (the plan file records reasons).
-  std::string reason;
-  double cost = 0;             ///< NLP cost of the returned solution
-  double violation = 0;        ///< max constraint violation of the returned solution
-  double seconds = 0;          ///< wall time of this bound (P_full: excluding the P_seq it ran)
-  double recheck_seconds = 0;  ///< of which spent in the re-checks
-  int restarts = 0;            ///< restarts used (0 = the first solve succeeded)
-  int solves = 0;              ///< NLP solves
-  Solution solution;           ///< of the last solve (meaningful when feasible)
-  NlpResult last;              ///< the last NLP result
-  RecheckReport recheck;       ///< of the returned solution (when options.recheck)
-  bool rechecked = false;
-};
-
 /// P_pose (file comment).
-BoundResult solvePose(const Scene& scene, const Skeleton& skeleton, const StartState& start,
-                      const BoundOptions& options, std::mt19937_64& rng);
+BoundVerdict solvePose(const Scene& scene, const Skeleton& skeleton, const StartState& start,
+                       const BoundOptions& options, std::mt19937_64& rng);
 
 /// P_seq (file comment).
-BoundResult solveSequence(const Scene& scene, const Skeleton& skeleton, const StartState& start,
-                          const BoundOptions& options, std::mt19937_64& rng);
+BoundVerdict solveSequence(const Scene& scene, const Skeleton& skeleton, const StartState& start,
+                           const BoundOptions& options, std::mt19937_64& rng);
 
 /// P_full (file comment), initialised from seq (a feasible P_seq result of the same skeleton);
 /// without one it runs solveSequence first and fails with its reason when that fails.
-BoundResult solveFull(const Scene& scene, const Skeleton& skeleton, const StartState& start,
-                      const BoundOptions& options, std::mt19937_64& rng,
-                      const BoundResult* seq = nullptr);
+BoundVerdict solveFull(const Scene& scene, const Skeleton& skeleton, const StartState& start,
+                       const BoundOptions& options, std::mt19937_64& rng,
+                       const BoundVerdict* seq = nullptr);
 
 /// P_full initialised from a given path instead of from P_seq (e.g. a sampling-based planner's,
 /// motion/rrt.hpp): init must be a kFull solution of the same skeleton on the P_full time grid
 /// (options.komo.slices_per_phase slices per phase); its grasps become the grasps' nominals and
 /// initial values, its q every slice's initial value. Budget options.t_max_full, one solve, the
 /// re-check as for solveFull. Throws std::invalid_argument when init does not fit the problem.
-BoundResult solveFullFrom(const Scene& scene, const Skeleton& skeleton, const StartState& start,
-                          const BoundOptions& options, const Solution& init);
+BoundVerdict solveFullFrom(const Scene& scene, const Skeleton& skeleton, const StartState& start,
+                           const BoundOptions& options, const Solution& init);
 
-/// Dispatches to the bound of kind.
-BoundResult solveBound(ProblemKind kind, const Scene& scene, const Skeleton& skeleton,
-                       const StartState& start, const BoundOptions& options, std::mt19937_64& rng);
+/// P_pose as a komo::Bound: budget.max_restarts and budget.t_max replace the options'
+/// max_restarts and t_max_pose.
+class PoseBound final : public Bound {
+ public:
+  explicit PoseBound(BoundOptions options) : options_(std::move(options)) {}
+  BoundKind kind() const override { return BoundKind::kPose; }
+  BoundBudget defaultBudget() const override;
+  BoundVerdict solve(const BoundQuery& query, const BoundBudget& budget,
+                     std::mt19937_64& rng) override;
+
+ private:
+  BoundOptions options_;
+};
+
+/// P_seq as a komo::Bound: budget.max_restarts and budget.t_max replace the options'
+/// max_restarts and t_max_seq.
+class SequenceBound final : public Bound {
+ public:
+  explicit SequenceBound(BoundOptions options) : options_(std::move(options)) {}
+  BoundKind kind() const override { return BoundKind::kSeq; }
+  BoundBudget defaultBudget() const override;
+  BoundVerdict solve(const BoundQuery& query, const BoundBudget& budget,
+                     std::mt19937_64& rng) override;
+
+ private:
+  BoundOptions options_;
+};
+
+/// P_full as a komo::Bound, initialised from query.previous (a P_seq verdict of the same
+/// skeleton; without one it solves P_seq itself, as solveFull does): budget.t_max replaces the
+/// options' t_max_full.
+class FullBound final : public Bound {
+ public:
+  explicit FullBound(BoundOptions options) : options_(std::move(options)) {}
+  BoundKind kind() const override { return BoundKind::kFull; }
+  BoundBudget defaultBudget() const override;
+  BoundVerdict solve(const BoundQuery& query, const BoundBudget& budget,
+                     std::mt19937_64& rng) override;
+
+ private:
+  BoundOptions options_;
+};
 
 }  // namespace baustelle::komo

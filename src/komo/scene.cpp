@@ -11,8 +11,6 @@
 
 namespace baustelle::komo {
 
-const char* robotName(int robot) { return robot == kCrane ? "crane" : "mobile"; }
-
 // ---------------------------------------------------------------------------------------------
 // Scene
 

@@ -22,15 +22,10 @@
 #include "geometry/distance.hpp"
 #include "geometry/shape.hpp"
 #include "robot/model.hpp"
+#include "robot/team.hpp"
 #include "site/layout.hpp"
 
 namespace baustelle::komo {
-
-/// The two robots of the team. Index into Scene::robots.
-enum Robot : int { kCrane = 0, kMobile = 1 };
-inline constexpr int kNumRobots = 2;
-/// "crane" or "mobile".
-const char* robotName(int robot);
 
 /// Options of makeScene.
 struct SceneOptions {

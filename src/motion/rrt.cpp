@@ -26,7 +26,6 @@ namespace baustelle::motion {
 
 namespace ob = ompl::base;
 namespace og = ompl::geometric;
-using komo::kNumRobots;
 
 namespace {
 
@@ -441,23 +440,21 @@ komo::RecheckOptions recheckOptions(const komo::BoundOptions& options) {
   return r;
 }
 
-}  // namespace
-
-RrtBoundResult solveRrt(const komo::Scene& scene, const komo::Skeleton& skeleton,
-                        const komo::StartState& start, const komo::BoundOptions& options,
-                        const RrtOptions& rrt, std::mt19937_64& rng, const komo::BoundResult& seq) {
+/// solveRrt's work; its result's details are filled by solveRrt.
+komo::BoundVerdict planAndSmooth(const komo::Scene& scene, const komo::Skeleton& skeleton,
+                                 const komo::StartState& start, const komo::BoundOptions& options,
+                                 const RrtOptions& rrt, std::mt19937_64& rng,
+                                 const komo::BoundVerdict& seq, RrtStats& stats) {
   const Stopwatch clock;
-  RrtBoundResult out;
-  komo::BoundResult& bound = out.bound;
-  RrtStats& stats = out.stats;
-  bound.kind = komo::ProblemKind::kFull;
+  komo::BoundVerdict bound;
+  bound.kind = BoundKind::kRrt;
   const komo::Solution& s = seq.solution;
   const int K = static_cast<int>(skeleton.size());
   if (!seq.feasible || s.kind != komo::ProblemKind::kSequence || s.skeleton != skeleton ||
       s.numSlices() != K + 1) {
     bound.reason = "P_RRT not attempted: " +
                    (seq.reason.empty() ? std::string("no P_seq solution") : seq.reason);
-    return out;
+    return bound;
   }
   ompl::msg::setLogLevel(ompl::msg::LOG_WARN);
   stats.used = true;
@@ -491,8 +488,8 @@ RrtBoundResult solveRrt(const komo::Scene& scene, const komo::Skeleton& skeleton
       stats.tree_sizes.push_back(plan.tree_size);
       stats.iterations.push_back(plan.iterations);
       stats.phase_seconds.push_back(plan.seconds);
-      stats.robots.push_back((ctx.validity().moving(komo::kCrane) ? 1 : 0) |
-                             (ctx.validity().moving(komo::kMobile) ? 2 : 0));
+      stats.robots.push_back((ctx.validity().moving(kCrane) ? 1 : 0) |
+                             (ctx.validity().moving(kMobile) ? 2 : 0));
       stats.rrt_seconds += plan.seconds;
       if (!plan.found) {
         stats.failed_phase = k;
@@ -504,7 +501,7 @@ RrtBoundResult solveRrt(const komo::Scene& scene, const komo::Skeleton& skeleton
             plan.iterations, plan.tree_size);
         stats.seconds = clock.seconds();
         bound.seconds = stats.seconds;
-        return out;
+        return bound;
       }
       stats.path_length_before += pathTravel(ctx, plan.path);
       shortcut(ctx, plan.path, rrt.shortcut_attempts, rng);
@@ -517,7 +514,7 @@ RrtBoundResult solveRrt(const komo::Scene& scene, const komo::Skeleton& skeleton
             k + 1, plan.path.size() - 1, n);
         stats.seconds = clock.seconds();
         bound.seconds = stats.seconds;
-        return out;
+        return bound;
       }
       stats.validity_checks += ctx.validity().checks();
     }
@@ -558,13 +555,14 @@ RrtBoundResult solveRrt(const komo::Scene& scene, const komo::Skeleton& skeleton
     komo::BoundOptions smoothing = options;
     smoothing.komo.collision_substeps =
         std::max(options.komo.collision_substeps, rrt.smoothing_substeps);
-    komo::BoundResult smooth = komo::solveFullFrom(scene, skeleton, start, smoothing, path);
+    komo::BoundVerdict smooth = komo::solveFullFrom(scene, skeleton, start, smoothing, path);
     bound.solves += smooth.solves;
     bound.recheck_seconds += smooth.recheck_seconds;
     if (smooth.feasible) {
       const double recheck_seconds = bound.recheck_seconds;
       const int solves = bound.solves;
       bound = smooth;
+      bound.kind = BoundKind::kRrt;
       bound.recheck_seconds = recheck_seconds;
       bound.solves = solves;
       stats.smoothed = true;
@@ -590,7 +588,55 @@ RrtBoundResult solveRrt(const komo::Scene& scene, const komo::Skeleton& skeleton
   }
   stats.seconds = clock.seconds();
   bound.seconds = stats.seconds;
-  return out;
+  return bound;
+}
+
+}  // namespace
+
+komo::BoundVerdict solveRrt(const komo::Scene& scene, const komo::Skeleton& skeleton,
+                            const komo::StartState& start, const komo::BoundOptions& options,
+                            const RrtOptions& rrt, std::mt19937_64& rng,
+                            const komo::BoundVerdict& seq, RrtStats* stats_out) {
+  RrtStats stats;
+  komo::BoundVerdict verdict = planAndSmooth(scene, skeleton, start, options, rrt, rng, seq, stats);
+  verdict.details = toJson(stats);
+  if (stats_out != nullptr) *stats_out = std::move(stats);
+  return verdict;
+}
+
+komo::BoundVerdict RrtBound::solve(const komo::BoundQuery& q, const komo::BoundBudget& budget,
+                                   std::mt19937_64& rng) {
+  RrtOptions rrt = rrt_;
+  rrt.max_iterations = budget.max_iterations;
+  rrt.t_max = budget.t_max;
+  static const komo::BoundVerdict kNoSequence = [] {
+    komo::BoundVerdict v;
+    v.kind = BoundKind::kSeq;
+    return v;
+  }();
+  const komo::BoundVerdict& seq =
+      q.previous != nullptr && q.previous->kind == BoundKind::kSeq ? *q.previous : kNoSequence;
+  return solveRrt(*q.scene, *q.skeleton, *q.start, options_, rrt, rng, seq);
+}
+
+nlohmann::json toJson(const RrtStats& s) {
+  std::vector<std::string> robots;
+  for (const int r : s.robots) robots.push_back(r == 3 ? "both" : r == 1 ? "crane" : "mobile");
+  return {{"used", s.used},
+          {"seconds", s.seconds},
+          {"rrt_seconds", s.rrt_seconds},
+          {"phases", s.phases},
+          {"tree_sizes", s.tree_sizes},
+          {"iterations", s.iterations},
+          {"robots", robots},
+          {"phase_seconds", s.phase_seconds},
+          {"path_length_before", s.path_length_before},
+          {"path_length_shortcut", s.path_length_shortcut},
+          {"path_length_after", s.path_length_after},
+          {"smoothed", s.smoothed},
+          {"smoothing_reason", s.smoothing_reason},
+          {"validity_checks", s.validity_checks},
+          {"failed_phase", s.failed_phase}};
 }
 
 }  // namespace baustelle::motion

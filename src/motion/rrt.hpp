@@ -27,6 +27,8 @@
 #include <string>
 #include <vector>
 
+#include <nlohmann/json.hpp>
+
 #include "komo/bounds.hpp"
 
 namespace baustelle::motion {
@@ -79,18 +81,54 @@ struct RrtStats {
   int failed_phase = -1;            ///< phase (0-based) without a path, -1 if none
 };
 
-/// P_RRT's verdict: bound.kind is kFull and bound.solution lies on the P_full time grid.
-struct RrtBoundResult {
-  komo::BoundResult bound;
+/// P_RRT (file comment) for skeleton from start, given seq, a feasible P_seq verdict of the same
+/// skeleton (otherwise infeasible, "not attempted"). rng seeds the per-phase samplers and the
+/// shortcuts. The verdict's kind is kRrt, its solution lies on the P_full time grid (kind
+/// ProblemKind::kFull), its details are toJson(stats); feasible when every phase was connected
+/// and the result passed the re-check; the reason names the phase not found within the budget.
+/// stats, when given, receives what P_RRT did.
+komo::BoundVerdict solveRrt(const komo::Scene& scene, const komo::Skeleton& skeleton,
+                            const komo::StartState& start, const komo::BoundOptions& options,
+                            const RrtOptions& rrt, std::mt19937_64& rng,
+                            const komo::BoundVerdict& seq, RrtStats* stats = nullptr);
+
+/// A verdict of solveRrt with its statistics (tests, benchmarks).
+struct RrtRun {
+  komo::BoundVerdict bound;
   RrtStats stats;
 };
+/// solveRrt with stats.
+inline RrtRun runRrt(const komo::Scene& scene, const komo::Skeleton& skeleton,
+                     const komo::StartState& start, const komo::BoundOptions& options,
+                     const RrtOptions& rrt, std::mt19937_64& rng, const komo::BoundVerdict& seq) {
+  RrtRun r;
+  r.bound = solveRrt(scene, skeleton, start, options, rrt, rng, seq, &r.stats);
+  return r;
+}
 
-/// P_RRT (file comment) for skeleton from start, given seq, a feasible P_seq result of the same
-/// skeleton (otherwise infeasible, "not attempted"). rng seeds the per-phase samplers and the
-/// shortcuts. bound.feasible when every phase was connected and the result passed the re-check;
-/// bound.reason names the phase not found within the budget.
-RrtBoundResult solveRrt(const komo::Scene& scene, const komo::Skeleton& skeleton,
-                        const komo::StartState& start, const komo::BoundOptions& options,
-                        const RrtOptions& rrt, std::mt19937_64& rng, const komo::BoundResult& seq);
+/// JSON form of the statistics: {"used", "seconds", "rrt_seconds", "phases", "tree_sizes",
+/// "iterations", "robots" (per planned phase: "crane", "mobile" or "both"), "phase_seconds",
+/// "path_length_before", "path_length_shortcut", "path_length_after", "smoothed",
+/// "smoothing_reason", "validity_checks", "failed_phase"}.
+nlohmann::json toJson(const RrtStats& stats);
+
+/// P_RRT as a komo::Bound, from query.previous (P_seq's verdict): budget.max_iterations and
+/// budget.t_max replace the RRT options' max_iterations and t_max (per phase); options are the
+/// bounds' (its smoothing P_full uses them).
+class RrtBound final : public komo::Bound {
+ public:
+  RrtBound(komo::BoundOptions options, RrtOptions rrt)
+      : options_(std::move(options)), rrt_(std::move(rrt)) {}
+  BoundKind kind() const override { return BoundKind::kRrt; }
+  komo::BoundBudget defaultBudget() const override {
+    return {.max_iterations = rrt_.max_iterations, .t_max = rrt_.t_max};
+  }
+  komo::BoundVerdict solve(const komo::BoundQuery& query, const komo::BoundBudget& budget,
+                           std::mt19937_64& rng) override;
+
+ private:
+  komo::BoundOptions options_;
+  RrtOptions rrt_;
+};
 
 }  // namespace baustelle::motion

@@ -10,10 +10,6 @@
 
 namespace baustelle::motion {
 
-using komo::kCrane;
-using komo::kMobile;
-using komo::kNumRobots;
-
 PhaseValidity::PhaseValidity(const komo::Scene& scene, const komo::Solution& seq, int phase,
                              double tolerance)
     : scene_(scene),
@@ -124,14 +120,13 @@ bool PhaseValidity::valid() {
     const Eigen::VectorXd& q = data_[r].q;
     for (int i = 0; i < m.nq; ++i)
       if (!(q[i] >= m.q_lower[i] - 1e-9 && q[i] <= m.q_upper[i] + 1e-9)) {
-        failure_ = fmt::format("{} joint {} outside its limits", komo::robotName(r), m.qName(i));
+        failure_ = fmt::format("{} joint {} outside its limits", robotName(r), m.qName(i));
         return false;
       }
   }
   const auto name = [&](const Thing& t) {
     if (t.held >= 0) return scene_.design->parts[held_[t.held].part].id;
-    return fmt::format("{} {}", komo::robotName(t.robot),
-                       scene_.model(t.robot).bodies[t.body].name);
+    return fmt::format("{} {}", robotName(t.robot), scene_.model(t.robot).bodies[t.body].name);
   };
   for (std::size_t i = 0; i < things_.size(); ++i) {
     const Thing& a = things_[i];

@@ -39,7 +39,7 @@ class PhaseValidity {
   const Eigen::VectorXd& to(int robot) const { return to_[robot]; }
 
   /// Sets the configuration (robots that do not move keep theirs) and computes the kinematics.
-  void setConfiguration(const std::array<Eigen::VectorXd, komo::kNumRobots>& q);
+  void setConfiguration(const std::array<Eigen::VectorXd, kNumRobots>& q);
   /// Whether the state set last is valid (limits and collisions, file comment).
   bool valid();
   /// World positions of the points whose travel the motion resolution bounds (the tool frames'
@@ -76,9 +76,9 @@ class PhaseValidity {
 
   const komo::Scene& scene_;
   double tolerance_;
-  std::array<bool, komo::kNumRobots> moving_{{false, false}};
-  std::array<Eigen::VectorXd, komo::kNumRobots> from_, to_;
-  std::array<RobotData, komo::kNumRobots> data_;
+  std::array<bool, kNumRobots> moving_{{false, false}};
+  std::array<Eigen::VectorXd, kNumRobots> from_, to_;
+  std::array<RobotData, kNumRobots> data_;
   std::vector<Held> held_;
   std::vector<Thing> things_;  ///< robot bodies and held parts
   std::vector<Thing> resting_;

@@ -16,18 +16,20 @@
 // Reproducible: the random numbers of subgoal i, horizon n_h, candidate c come from a generator
 // seeded by (seed, i, n_h, c), so a run resumed from its plan file continues exactly as the
 // uninterrupted run would.
+//
+// The stages are units of their own: candidates.hpp (steps 1-2), hierarchy.hpp (step 3),
+// plan_records.hpp (step 4), horizon.hpp, failure_memory.hpp (parts that failed wait) and
+// statistics.hpp (the run's table).
 
 #include <cstdint>
 #include <functional>
 #include <string>
 #include <vector>
 
-#include <nlohmann/json.hpp>
-
 #include "design/design.hpp"
 #include "logic/pddl_ast.hpp"
+#include "plan/plan.hpp"
 #include "planner/options.hpp"
-#include "planner/plan_document.hpp"
 #include "robot/model.hpp"
 
 namespace baustelle::planner {
@@ -54,18 +56,12 @@ struct Progress {
 };
 using ProgressCallback = std::function<void(const Progress&)>;
 
-/// A part the run could not place, and why.
-struct Unplaced {
-  std::string part;
-  std::string reason;
-};
-
 struct PlanResult {
   bool complete = false;
   int placed = 0, total = 0;
   int subgoals = 0;
-  std::vector<Unplaced> unplaced;
-  nlohmann::json statistics;
+  std::vector<plan::Unplaced> unplaced;  ///< the parts the run could not place, and why
+  plan::Statistics statistics;
   double seconds = 0;  ///< this run's wall time
 };
 
@@ -73,19 +69,7 @@ struct PlanResult {
 /// subgoal. resume: a plan of the same design to continue (options and seed are then taken from
 /// it, not from the arguments). Throws InputError for a resume plan of another design or robots.
 PlanResult runPlanner(const PlanInput& input, const PlannerOptions& options, std::uint64_t seed,
-                      const std::string& out_path, const nlohmann::json* resume,
+                      const std::string& out_path, const plan::Plan* resume,
                       const std::string& resume_file, const ProgressCallback& progress);
-
-/// The reference paper's table row of a plan's statistics, as fixed-width text lines.
-std::string formatStatistics(const nlohmann::json& statistics);
-
-/// Per-phase time scaling: phase k's slice interval dt is stretched (never shrunk) so that no
-/// joint of either robot moves faster than its velocity limit times (1 - margin). Returns the new
-/// slice times, starting at times[0]. q[r][s]: robot r's configuration at slice s; velocity[r]:
-/// its limits. The path is unchanged, only its timing.
-std::vector<double> retimeToVelocityLimits(const std::vector<double>& times, int slices_per_phase,
-                                           const std::vector<std::vector<Eigen::VectorXd>>& q,
-                                           const std::vector<Eigen::VectorXd>& velocity,
-                                           double margin = 0.05);
 
 }  // namespace baustelle::planner

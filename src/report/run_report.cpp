@@ -24,6 +24,7 @@ namespace {
 
 using nlohmann::json;
 
+// Typed access to a frames document, errors naming the file and the JSON pointer.
 const json& need(const json& j, const char* key, const std::string& file, const std::string& path) {
   if (!j.is_object() || !j.contains(key))
     throw InputError(file, path, fmt::format("missing key \"{}\"", key));
@@ -35,12 +36,6 @@ double number(const json& j, const std::string& file, const std::string& path) {
   return j.get<double>();
 }
 
-double numberOr(const json& j, const char* key, double fallback, const std::string& file,
-                const std::string& path) {
-  if (!j.is_object() || !j.contains(key) || j[key].is_null()) return fallback;
-  return number(j[key], file, path + "/" + key);
-}
-
 std::array<double, 7> poseArray(const json& j, const std::string& file, const std::string& path) {
   if (!j.is_array() || j.size() != 7)
     throw InputError(file, path, "expected a pose [x, y, z, qw, qx, qy, qz]");
@@ -50,12 +45,6 @@ std::array<double, 7> poseArray(const json& j, const std::string& file, const st
   if (!(std::abs(n - 1) < 1e-3))
     throw InputError(file, path, "quaternion is not a unit quaternion");
   return p;
-}
-
-std::array<double, 7> poseOf(const Pose& X) {
-  const Quat q(X.linear());
-  const Vec3 p = X.translation();
-  return {p.x(), p.y(), p.z(), q.w(), q.x(), q.y(), q.z()};
 }
 
 std::array<float, 7> toFloat(const std::array<double, 7>& p) {
@@ -75,6 +64,9 @@ std::string replaceAll(std::string text, const std::string& marker, const std::s
   return text;
 }
 
+/// The stacked bars of time per bound, bottom to top.
+const std::array<BoundKind, 5> kChartBounds = {BoundKind::kStab, BoundKind::kPose, BoundKind::kSeq,
+                                               BoundKind::kFull, BoundKind::kRrt};
 const std::array<const char*, 5> kBoundNames = {"Logic & P_stab", "P_pose", "P_seq", "P_full",
                                                 "P_RRT"};
 const std::array<const char*, 5> kBoundColours = {"#8c8c8c", "#0072b2", "#56b4e9", "#e69f00",
@@ -82,76 +74,19 @@ const std::array<const char*, 5> kBoundColours = {"#8c8c8c", "#0072b2", "#56b4e9
 
 }  // namespace
 
-RunData parseRun(const json& plan, const std::string& file) {
+RunData runData(plan::Plan plan, const std::string& file) {
   RunData run;
   run.file = file;
-  if (!plan.is_object() || plan.value("format", "") != "baustelle-plan")
-    throw InputError(file, "/format", "not a plan file (format is not \"baustelle-plan\")");
-  run.complete = plan.value("complete", false);
-  const json& design = need(plan, "design", file, "");
-  run.design_name = design.value("name", "");
-  run.parts_total = static_cast<int>(numberOr(design, "parts", 0, file, "/design"));
-  if (plan.contains("options") && plan["options"].is_object()) {
-    const json& o = plan["options"];
-    if (o.contains("psi") && o["psi"].is_string()) run.psi = o["psi"].get<std::string>();
-    for (const char* key : {"n-max", "n_max", "nmax"}) {
-      if (o.contains(key) && o[key].is_number_integer()) run.n_max = o[key].get<int>();
-    }
+  const json& o = plan.header.options;
+  if (o.contains("psi") && o["psi"].is_string()) run.psi = o["psi"].get<std::string>();
+  for (const char* key : {"n-max", "n_max", "nmax"}) {
+    if (o.contains(key) && o[key].is_number_integer()) run.n_max = o[key].get<int>();
   }
   run.label = !run.psi.empty() || run.n_max >= 0
                   ? fmt::format("\u03c8={}, n_max={}", run.psi.empty() ? "?" : run.psi,
                                 run.n_max >= 0 ? std::to_string(run.n_max) : "?")
                   : std::filesystem::path(file).stem().string();
-
-  const json& subgoals = need(plan, "subgoals", file, "");
-  if (!subgoals.is_array()) throw InputError(file, "/subgoals", "expected an array");
-  for (size_t i = 0; i < subgoals.size(); ++i) {
-    const json& g = subgoals[i];
-    const std::string path = fmt::format("/subgoals/{}", i);
-    SubgoalStats s;
-    s.index = static_cast<int>(numberOr(g, "index", static_cast<double>(i), file, path));
-    s.n_h = static_cast<int>(number(need(g, "n_h", file, path), file, path + "/n_h"));
-    const json& parts = need(g, "parts", file, path);
-    if (!parts.is_array()) throw InputError(file, path + "/parts", "expected an array of ids");
-    for (const json& p : parts) {
-      if (!p.is_string()) throw InputError(file, path + "/parts", "part ids must be strings");
-      s.parts.push_back(p.get<std::string>());
-    }
-    s.t_begin = numberOr(g, "t_begin", 0, file, path);
-    s.t_end = numberOr(g, "t_end", s.t_begin, file, path);
-    s.bound_used = g.value("bound_used", "");
-    if (g.contains("psi") && g["psi"].is_number()) s.psi = g["psi"].get<double>();
-    if (g.contains("seconds") && g["seconds"].is_object()) {
-      double sum = 0;
-      for (size_t b = 0; b < kBoundKeys.size(); ++b) {
-        s.seconds[b] = numberOr(g["seconds"], kBoundKeys[b], 0, file, path + "/seconds");
-        sum += s.seconds[b];
-      }
-      s.total_seconds = numberOr(g["seconds"], "total", sum, file, path + "/seconds");
-    }
-    run.subgoals.push_back(std::move(s));
-  }
-  const json& placements = need(plan, "placements", file, "");
-  if (!placements.is_array()) throw InputError(file, "/placements", "expected an array");
-  for (size_t i = 0; i < placements.size(); ++i) {
-    const json& p = placements[i];
-    const std::string path = fmt::format("/placements/{}", i);
-    const json& part = need(p, "part", file, path);
-    if (!part.is_string()) throw InputError(file, path + "/part", "expected a part id");
-    run.placement_part.push_back(part.get<std::string>());
-    run.placement_t.push_back(number(need(p, "t", file, path), file, path + "/t"));
-    run.placement_subgoal.push_back(static_cast<int>(numberOr(p, "subgoal", -1, file, path)));
-  }
-  if (plan.contains("statistics") && plan["statistics"].is_object()) {
-    const json& st = plan["statistics"];
-    run.restarts_percent = numberOr(st, "nlp_restarted_percent", 0, file, "/statistics");
-    run.rrt_percent = numberOr(st, "rrt_percent", 0, file, "/statistics");
-    if (st.contains("seconds") && st["seconds"].is_object()) {
-      const std::array<const char*, 5> keys = {"logic_stab", "pose", "seq", "rrt_full", "total"};
-      for (size_t k = 0; k < keys.size(); ++k)
-        run.table_seconds[k] = numberOr(st["seconds"], keys[k], 0, file, "/statistics/seconds");
-    }
-  }
+  run.plan = std::move(plan);
   return run;
 }
 
@@ -180,11 +115,14 @@ void comparisonTable(const std::vector<RunData>& runs, std::vector<std::string>&
     return std::tie(a->psi, a->n_max) < std::tie(b->psi, b->n_max);
   });
   for (const RunData* r : sorted) {
+    const plan::Statistics& st = r->plan.status.statistics;
     std::vector<std::string> row = {
         std::filesystem::path(r->file).stem().string(), r->psi.empty() ? "\u2013" : r->psi,
         r->n_max >= 0 ? std::to_string(r->n_max) : "\u2013",
-        fmt::format("{:.1f}", r->restarts_percent), fmt::format("{:.1f}", r->rrt_percent)};
-    for (double s : r->table_seconds) row.push_back(formatSeconds(s));
+        fmt::format("{:.1f}", st.nlp_restarted_percent), fmt::format("{:.1f}", st.rrt_percent)};
+    for (double s : {st.logic_stab_seconds, st.pose_seconds, st.seq_seconds, st.rrt_full_seconds,
+                     st.total_seconds})
+      row.push_back(formatSeconds(s));
     row.push_back("s");
     rows.push_back(std::move(row));
   }
@@ -209,13 +147,14 @@ std::vector<Figure> runFigures(const std::vector<RunData>& runs,
     const RunData& run = runs[k];
     const Design& design = *designs[k];
     std::vector<double> values(design.size(), 1.0);
-    const int placed = static_cast<int>(run.placement_part.size());
+    const std::vector<plan::Placement>& placements = run.plan.placements;
+    const int placed = static_cast<int>(placements.size());
     for (int s = 0; s < placed; ++s) {
-      const int i = design.indexOf(run.placement_part[s]);
+      const int i = design.indexOf(placements[s].part);
       if (i < 0)
         throw InputError(
             run.file, fmt::format("/placements/{}/part", s),
-            fmt::format("no part \"{}\" in design {}", run.placement_part[s], design.name));
+            fmt::format("no part \"{}\" in design {}", placements[s].part, design.name));
       values[i] = placed > 1 ? static_cast<double>(s) / (placed - 1) : 0.0;
     }
     DesignPictureOptions options;
@@ -238,7 +177,7 @@ std::vector<Figure> runFigures(const std::vector<RunData>& runs,
     ChartSeries h{run.label, {}, {}, paletteColour(static_cast<int>(k)), true};
     ChartSeries c{run.label, {0}, {0}, paletteColour(static_cast<int>(k)), false};
     double placed = 0, seconds = 0;
-    for (const SubgoalStats& s : run.subgoals) {
+    for (const plan::Subgoal& s : run.plan.subgoals) {
       h.x.push_back(placed);
       h.y.push_back(s.n_h);
       placed += static_cast<double>(s.parts.size());
@@ -246,9 +185,9 @@ std::vector<Figure> runFigures(const std::vector<RunData>& runs,
       c.x.push_back(placed);
       c.y.push_back(seconds);
     }
-    if (!run.subgoals.empty()) {
+    if (!run.plan.subgoals.empty()) {
       h.x.push_back(placed);
-      h.y.push_back(run.subgoals.back().n_h);
+      h.y.push_back(run.plan.subgoals.back().n_h);
     }
     horizon.push_back(std::move(h));
     cumulative.push_back(std::move(c));
@@ -264,8 +203,10 @@ std::vector<Figure> runFigures(const std::vector<RunData>& runs,
 
   for (size_t k = 0; k < runs.size(); ++k) {
     std::vector<std::vector<double>> bars;
-    for (const SubgoalStats& s : runs[k].subgoals)
-      bars.emplace_back(s.seconds.begin(), s.seconds.end());
+    for (const plan::Subgoal& s : runs[k].plan.subgoals) {
+      std::vector<double>& bar = bars.emplace_back();
+      for (const BoundKind b : kChartBounds) bar.push_back(s.secondsOf(b));
+    }
     figures.push_back(
         {"bound_time" + suffix(k) + ".svg",
          fmt::format("{}: time per bound for each subgoal, stacked (wall clock).", runs[k].label),
@@ -278,7 +219,8 @@ std::vector<Figure> runFigures(const std::vector<RunData>& runs,
   std::vector<std::vector<double>> shares;
   for (const RunData& r : runs) {
     groups.push_back(r.label);
-    shares.push_back({r.restarts_percent, r.rrt_percent});
+    shares.push_back(
+        {r.plan.status.statistics.nlp_restarted_percent, r.plan.status.statistics.rrt_percent});
   }
   ChartFrame share_frame{"Restarts and RRT use", "", "%"};
   share_frame.width = std::max(640, 160 * static_cast<int>(runs.size()) + 120);
@@ -351,45 +293,34 @@ Replay replayFromFrames(const json& frames, const std::string& file) {
   return r;
 }
 
-Replay replayFromPlan(const json& plan, const std::string& file, const Design& design) {
+Replay replayFromPlan(const plan::Plan& plan, const std::string& file, const Design& design) {
   const int n = design.size();
-  const double scale =
-      plan.contains("site") ? numberOr(plan["site"], "part_scale", 1, file, "/site") : 1;
+  const double scale = plan.header.site.part_scale;
+  auto partOf = [&](const std::string& id, const std::string& where) {
+    const int i = design.indexOf(id);
+    if (i < 0) throw InputError(file, where, "no such part in the design");
+    return i;
+  };
   std::vector<std::array<double, 7>> stock(n);
-  for (int i = 0; i < n; ++i) stock[i] = poseOf(design.parts[i].X_WP);
-  if (plan.contains("site") && plan["site"].contains("stock")) {
-    const json& st = plan["site"]["stock"];
-    for (size_t k = 0; k < st.size(); ++k) {
-      const std::string path = fmt::format("/site/stock/{}", k);
-      const int i = design.indexOf(st[k].value("part", ""));
-      if (i < 0) throw InputError(file, path + "/part", "no such part in the design");
-      stock[i] = poseArray(need(st[k], "X_WP", file, path), file, path + "/X_WP");
-    }
-  }
+  for (int i = 0; i < n; ++i) stock[i] = plan::toRecord(design.parts[i].X_WP);
+  const std::vector<plan::StockRecord>& st = plan.header.site.stock;
+  for (size_t k = 0; k < st.size(); ++k)
+    stock[partOf(st[k].part, fmt::format("/site/stock/{}/part", k))] = st[k].X_WP;
   std::vector<double> pick(n, -1), place(n, -1);
-  if (plan.contains("grasps") && plan["grasps"].is_array()) {
-    for (size_t k = 0; k < plan["grasps"].size(); ++k) {
-      const json& g = plan["grasps"][k];
-      const std::string path = fmt::format("/grasps/{}", k);
-      const int i = design.indexOf(g.value("part", ""));
-      if (i < 0) throw InputError(file, path + "/part", "no such part in the design");
-      const double t = number(need(g, "t_begin", file, path), file, path + "/t_begin");
-      if (pick[i] < 0 || t < pick[i]) pick[i] = t;
-    }
+  for (size_t k = 0; k < plan.grasps.size(); ++k) {
+    const int i = partOf(plan.grasps[k].part, fmt::format("/grasps/{}/part", k));
+    const double t = plan.grasps[k].t_begin;
+    if (pick[i] < 0 || t < pick[i]) pick[i] = t;
   }
-  const json& placements = need(plan, "placements", file, "");
-  for (size_t k = 0; k < placements.size(); ++k) {
-    const std::string path = fmt::format("/placements/{}", k);
-    const int i = design.indexOf(placements[k].value("part", ""));
-    if (i < 0) throw InputError(file, path + "/part", "no such part in the design");
-    place[i] = number(need(placements[k], "t", file, path), file, path + "/t");
-  }
+  for (size_t k = 0; k < plan.placements.size(); ++k)
+    place[partOf(plan.placements[k].part, fmt::format("/placements/{}/part", k))] =
+        plan.placements[k].t;
   // Key times per part, then one shared grid.
   constexpr int kSlices = 12;
   std::vector<std::vector<std::pair<double, std::array<double, 7>>>> timed(n);
   std::vector<double> grid = {0};
   for (int i = 0; i < n; ++i) {
-    const std::array<double, 7> target = poseOf(design.parts[i].X_WP);
+    const std::array<double, 7> target = plan::toRecord(design.parts[i].X_WP);
     timed[i].push_back({0, stock[i]});
     if (place[i] < 0) continue;
     const double t0 = pick[i] >= 0 && pick[i] < place[i] ? pick[i] : std::max(0.0, place[i] - 1);
@@ -451,11 +382,11 @@ json viewerData(const RunData& run, const Design& design, const Replay& replay,
     const std::string owner = replay.shapes[s].value("owner", "");
     if (owner.rfind("part:", 0) == 0) shape_of_part[owner.substr(5)] = static_cast<int>(s);
   }
-  std::map<int, const SubgoalStats*> subgoal;
-  for (const SubgoalStats& s : run.subgoals) subgoal[s.index] = &s;
+  std::map<int, const plan::Subgoal*> subgoal;
+  for (const plan::Subgoal& s : run.plan.subgoals) subgoal[s.index] = &s;
+  const std::vector<plan::Placement>& placements = run.plan.placements;
   std::map<std::string, int> step_of;
-  for (size_t s = 0; s < run.placement_part.size(); ++s)
-    step_of[run.placement_part[s]] = static_cast<int>(s);
+  for (size_t s = 0; s < placements.size(); ++s) step_of[placements[s].part] = static_cast<int>(s);
 
   json parts = json::array();
   for (const Part& part : design.parts) {
@@ -464,32 +395,32 @@ json viewerData(const RunData& run, const Design& design, const Replay& replay,
               {"stable", nullptr},  {"bound", nullptr}, {"ground", part.ground}};
     const auto shape = shape_of_part.find(part.id);
     p["shape"] = shape == shape_of_part.end() ? -1 : shape->second;
-    p["target"] = poseOf(part.X_WP);
+    p["target"] = plan::toRecord(part.X_WP);
     const auto step = step_of.find(part.id);
     if (step != step_of.end()) {
       const int s = step->second;
       p["step"] = s;
-      p["t"] = run.placement_t[s];
-      const auto g = subgoal.find(run.placement_subgoal[s]);
+      p["t"] = placements[s].t;
+      const auto g = subgoal.find(placements[s].subgoal);
       if (g != subgoal.end()) {
         p["subgoal"] = g->first;
         p["n_h"] = g->second->n_h;
-        if (g->second->psi) p["psi"] = *g->second->psi;
-        if (!g->second->bound_used.empty()) p["bound"] = g->second->bound_used;
+        p["psi"] = g->second->psi;
+        p["bound"] = boundName(g->second->bound_used);
       }
       if (s < static_cast<int>(stable.size()) && stable[s]) p["stable"] = *stable[s];
     }
     parts.push_back(std::move(p));
   }
   json subgoals = json::array();
-  for (const SubgoalStats& s : run.subgoals) {
+  for (const plan::Subgoal& s : run.plan.subgoals) {
     subgoals.push_back({{"index", s.index},
                         {"n_h", s.n_h},
                         {"parts", s.parts},
                         {"t_begin", s.t_begin},
                         {"t_end", s.t_end},
-                        {"bound_used", s.bound_used},
-                        {"psi", s.psi ? json(*s.psi) : json(nullptr)}});
+                        {"bound_used", boundName(s.bound_used)},
+                        {"psi", s.psi}});
   }
   return {{"format", "baustelle-viewer-data"},
           {"version", 1},

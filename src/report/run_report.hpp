@@ -12,47 +12,21 @@
 #include <nlohmann/json.hpp>
 
 #include "design/design.hpp"
+#include "plan/plan.hpp"
 
 namespace baustelle {
-
-/// Bounds whose time the plan records per subgoal (plan-format.md subgoals[i].seconds).
-inline constexpr std::array<const char*, 5> kBoundKeys = {"logic_stab", "pose", "seq", "full",
-                                                          "rrt"};
-
-/// What the report needs of one subgoal.
-struct SubgoalStats {
-  int index = 0;
-  int n_h = 0;
-  std::vector<std::string> parts;
-  double t_begin = 0, t_end = 0;  ///< s, plan time
-  std::string bound_used;         ///< "full" or "rrt"
-  std::optional<double> psi;
-  std::array<double, 5> seconds{};  ///< wall-clock s per kBoundKeys
-  double total_seconds = 0;         ///< seconds.total (or the sum when absent)
-};
 
 /// One run, read from its plan file.
 struct RunData {
   std::string file;   ///< plan path as given
   std::string label;  ///< "psi=<psi>, n_max=<n>" from its options, else the file's stem
-  std::string design_name;
-  std::string psi;  ///< options.psi, or ""
-  int n_max = -1;   ///< options n-max / n_max, or -1
-  bool complete = false;
-  int parts_total = 0;
-  std::vector<std::string> placement_part;  ///< ids in placement order
-  std::vector<double> placement_t;          ///< s, plan time
-  std::vector<int> placement_subgoal;
-  std::vector<SubgoalStats> subgoals;
-  double restarts_percent = 0;  ///< statistics.nlp_restarted_percent
-  double rrt_percent = 0;       ///< statistics.rrt_percent
-  /// statistics.seconds: logic_stab, pose, seq, rrt_full, total (wall-clock s).
-  std::array<double, 5> table_seconds{};
+  std::string psi;    ///< options.psi, or ""
+  int n_max = -1;     ///< options n-max / n_max, or -1
+  plan::Plan plan;
 };
 
-/// Reads what the report needs from a parsed plan document (docs/plan-format.md). Throws
-/// InputError(file, JSON path, problem) for a missing or mistyped key.
-RunData parseRun(const nlohmann::json& plan, const std::string& file);
+/// What the report needs of a plan (docs/plan-format.md).
+RunData runData(plan::Plan plan, const std::string& file);
 
 /// One row of the reference paper's Table I (Hartmann et al., IROS 2020), times in hours.
 struct ReferenceRow {
@@ -96,9 +70,8 @@ Replay replayFromFrames(const nlohmann::json& frames, const std::string& frames_
 /// Keys without robots, from the plan alone: each part in its stock pose (site.stock) until its
 /// first grasp begins, then on an arc (position) and slerp (rotation) to its target at its
 /// placement, then at its target. For reports when no frames export is available. Throws
-/// InputError(plan_file, JSON path, problem).
-Replay replayFromPlan(const nlohmann::json& plan, const std::string& plan_file,
-                      const Design& design);
+/// InputError(plan_file, JSON path, problem) for parts that are not in the design.
+Replay replayFromPlan(const plan::Plan& plan, const std::string& plan_file, const Design& design);
 
 /// The viewer's data ("baustelle-viewer-data" v1, viewer/src/data.ts). stable: empty, or per
 /// placement step whether the structure stands after it.

@@ -2,6 +2,6 @@
 # reads a plan file and re-checks it with its own kinematics and collision queries, never the
 # planner's or komo's. komo is only a test dependency (it makes real trajectories for the tests).
 baustelle_module(verify
-                 DEPS baustelle::core baustelle::stability baustelle::collision baustelle::robot baustelle::design
+                 DEPS baustelle::core baustelle::plan baustelle::stability baustelle::collision baustelle::robot baustelle::design
                       baustelle::geometry nlohmann_json::nlohmann_json fmt::fmt
                  TEST_DEPS baustelle::komo baustelle::site)

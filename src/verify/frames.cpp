@@ -121,7 +121,8 @@ nlohmann::json exportFrames(const PlanContext& c, const FramesOptions& options) 
                [&](int i, const std::vector<Pose>& poses, const std::vector<char>& listed) {
                  nlohmann::json out = nlohmann::json::array();
                  for (std::size_t k = 0; k < poses.size(); ++k)
-                   out.push_back(listed[k] ? poseToJson(poses[k]) : nlohmann::json(nullptr));
+                   out.push_back(listed[k] ? nlohmann::json(plan::toRecord(poses[k]))
+                                           : nlohmann::json(nullptr));
                  samples.push_back({{"t", c.t[i]}, {"poses", std::move(out)}});
                });
   return {{"format", "baustelle-frames"},
@@ -148,7 +149,7 @@ void writeFrames(const PlanContext& c, const FramesOptions& options, std::ostrea
                  line += "{\"t\":" + nlohmann::json(c.t[i]).dump() + ",\"poses\":[";
                  for (std::size_t k = 0; k < poses.size(); ++k) {
                    if (k) line += ',';
-                   line += listed[k] ? poseToJson(poses[k]).dump() : "null";
+                   line += listed[k] ? nlohmann::json(plan::toRecord(poses[k])).dump() : "null";
                  }
                  line += "]}";
                  out << line;

@@ -1,9 +1,10 @@
 #pragma once
 // Reading a plan file (docs/plan-format.md) for the independent verifier and the frames export:
-// the JSON is validated key by key (InputError naming the file, the JSON path and the problem),
-// the design is loaded or regenerated and its hash checked, the robots are loaded from the data
-// directory, and everything the checks need is decoded once into plain arrays (poses, times,
-// configurations, grasps, placements). Nothing here uses the planner or komo.
+// the document is read and validated by src/plan (InputError naming the file, the JSON path and
+// the problem), the design is loaded or regenerated and its hash checked, the robots are loaded
+// from the data directory with this module's own kinematics, and everything the checks need is
+// decoded once into plain arrays (poses, times, configurations, grasps, placements, parts as
+// design indices). Nothing here uses the planner or komo.
 //
 // Frames: W world (z up, ground z = 0), B a robot's root, H a robot's tool frame, P a part's
 // design frame (parts are used scaled by site.part_scale about their volume centroid).
@@ -16,15 +17,11 @@
 
 #include "design/design.hpp"
 #include "geometry/shape.hpp"
+#include "plan/plan.hpp"
 #include "robot/model.hpp"
+#include "robot/team.hpp"
 
 namespace baustelle::verify {
-
-/// The two robots, indexing PlanContext::robots.
-enum Robot : int { kCrane = 0, kMobile = 1 };
-inline constexpr int kNumRobots = 2;
-/// "crane" or "mobile".
-const char* robotName(int robot);
 
 /// One robot of the plan: its URDF model and what the plan says about it.
 struct PlanRobot {
@@ -68,7 +65,7 @@ struct PlanSubgoal {
 /// Everything decoded from a plan (see the file comment). Read-only after loadPlan.
 struct PlanContext {
   std::string file;  ///< the plan's path, for messages
-  nlohmann::json plan;
+  plan::Plan plan;   ///< the document as read
   Design design;
   RobotModel crane, mobile;                  ///< the URDF models (also in robots[r].model)
   std::array<PlanRobot, kNumRobots> robots;  ///< kCrane, kMobile
@@ -96,11 +93,12 @@ struct PlanContext {
 PlanContext loadPlan(const std::string& plan_path, const std::string& design_override,
                      const std::string& data_dir);
 
-/// The same from a parsed document; file names it in errors.
-PlanContext planFromJson(nlohmann::json plan, const std::string& file,
-                         const std::string& design_override, const std::string& data_dir);
+/// The same from a read plan; file names it in errors.
+PlanContext planContext(plan::Plan plan, const std::string& file,
+                        const std::string& design_override, const std::string& data_dir);
 
-/// "[x, y, z, qw, qx, qy, qz]" of X.
-nlohmann::json poseToJson(const Pose& X);
+/// The same from a parsed document (plan::fromJson validates it).
+PlanContext planFromJson(const nlohmann::json& plan, const std::string& file,
+                         const std::string& design_override, const std::string& data_dir);
 
 }  // namespace baustelle::verify

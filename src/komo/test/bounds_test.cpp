@@ -52,13 +52,13 @@ TEST(Bounds, PavilionPartsSequenceAndFullPassTheRecheck) {
     const StartState start = siteStartState(w.layout);
     BoundOptions options;
     std::mt19937_64 rng(1);
-    const BoundResult pose = solvePose(scene, skeleton, start, options, rng);
+    const BoundVerdict pose = solvePose(scene, skeleton, start, options, rng);
     EXPECT_TRUE(pose.feasible) << kSpread[k] << ": " << pose.reason;
-    const BoundResult seq = solveSequence(scene, skeleton, start, options, rng);
+    const BoundVerdict seq = solveSequence(scene, skeleton, start, options, rng);
     ASSERT_TRUE(seq.feasible) << kSpread[k] << ": " << seq.reason;
     EXPECT_TRUE(seq.rechecked && seq.recheck.ok) << seq.recheck.summary();
     EXPECT_LE(seq.violation, options.accept_violation);
-    const BoundResult full = solveFull(scene, skeleton, start, options, rng, &seq);
+    const BoundVerdict full = solveFull(scene, skeleton, start, options, rng, &seq);
     ASSERT_TRUE(full.feasible) << kSpread[k] << ": " << full.reason;
     EXPECT_TRUE(full.rechecked && full.recheck.ok) << full.recheck.summary();
     // The re-check sampled the whole path at least 5x finer than the slices (finer where a
@@ -144,12 +144,12 @@ TEST(Bounds, UnreachablePlacementIsInfeasibleWithItsReason) {
   options.t_max_pose = 0.3;
   options.t_max_seq = 0.3;
   std::mt19937_64 rng(5);
-  const BoundResult pose = solvePose(scene, skeleton, siteStartState(w.layout), options, rng);
+  const BoundVerdict pose = solvePose(scene, skeleton, siteStartState(w.layout), options, rng);
   EXPECT_FALSE(pose.feasible);
   EXPECT_GE(pose.restarts, 1);
   EXPECT_NE(pose.reason.find("P_pose infeasible"), std::string::npos) << pose.reason;
   EXPECT_NE(pose.reason.find("fitPose P300"), std::string::npos) << pose.reason;
-  const BoundResult full = solveFull(scene, skeleton, siteStartState(w.layout), options, rng);
+  const BoundVerdict full = solveFull(scene, skeleton, siteStartState(w.layout), options, rng);
   EXPECT_FALSE(full.feasible);
   EXPECT_NE(full.reason.find("P_seq infeasible"), std::string::npos) << full.reason;
 }
@@ -164,7 +164,7 @@ TEST(Bounds, FullAfterAPlacementStartsWithTheRetreat) {
   BoundOptions options;
   std::mt19937_64 rng(3);
   int first = -1, second = -1;
-  BoundResult a;
+  BoundVerdict a;
   for (const int g : w.design.groundParts()) {
     for (const int n : w.design.neighbours[g])
       if (w.design.parts[n].ground) second = n;
@@ -180,7 +180,7 @@ TEST(Bounds, FullAfterAPlacementStartsWithTheRetreat) {
   StartState start{a.solution.q[kCrane].back(), a.solution.q[kMobile].back()};
   start.mobile_released = true;
   const Scene scene = test::sceneFor(w, {second}, {first});
-  const BoundResult b = solveFull(scene, sequentialSkeleton({second}), start, options, rng);
+  const BoundVerdict b = solveFull(scene, sequentialSkeleton({second}), start, options, rng);
   ASSERT_TRUE(b.feasible) << b.reason;
   EXPECT_TRUE(b.rechecked && b.recheck.ok) << b.recheck.summary();
 

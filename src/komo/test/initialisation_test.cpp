@@ -97,7 +97,7 @@ TEST(Initialisation, FullCraneTravelsAboveThePlacedParts) {
     const StartState start = siteStartState(w.layout);
     BoundOptions options;
     std::mt19937_64 rng(1);
-    const BoundResult seq = solveSequence(scene, skeleton, start, options, rng);
+    const BoundVerdict seq = solveSequence(scene, skeleton, start, options, rng);
     ASSERT_TRUE(seq.feasible) << part << ": " << seq.reason;
     KomoProblem full(scene, skeleton, start, ProblemKind::kFull, options.komo);
     const Eigen::VectorXd x = initialiseFull(full, seq.solution);

@@ -22,8 +22,8 @@ class RecheckTest : public ::testing::Test {
         std::make_unique<Scene>(test::sceneFor(w, {part_}, test::neighboursBelow(w.design, part_)));
     BoundOptions options;
     std::mt19937_64 rng(1);
-    seq_ = std::make_unique<BoundResult>(solveSequence(*scene_, sequentialSkeleton({part_}),
-                                                       siteStartState(w.layout), options, rng));
+    seq_ = std::make_unique<BoundVerdict>(solveSequence(*scene_, sequentialSkeleton({part_}),
+                                                        siteStartState(w.layout), options, rng));
   }
   static void TearDownTestSuite() {
     seq_.reset();
@@ -31,11 +31,11 @@ class RecheckTest : public ::testing::Test {
   }
   static int part_;
   static std::unique_ptr<Scene> scene_;
-  static std::unique_ptr<BoundResult> seq_;
+  static std::unique_ptr<BoundVerdict> seq_;
 };
 int RecheckTest::part_ = -1;
 std::unique_ptr<Scene> RecheckTest::scene_;
-std::unique_ptr<BoundResult> RecheckTest::seq_;
+std::unique_ptr<BoundVerdict> RecheckTest::seq_;
 
 TEST_F(RecheckTest, AcceptsTheSolution) {
   ASSERT_TRUE(seq_->feasible) << seq_->reason;

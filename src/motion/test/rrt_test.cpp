@@ -48,7 +48,7 @@ struct Case {
   Scene scene;
   Skeleton skeleton;
   StartState start;
-  BoundResult seq;
+  BoundVerdict seq;
 };
 
 Case makeFootCase(const char* id, std::uint64_t seed) {
@@ -172,11 +172,10 @@ TEST(Rrt, NarrowPassageFullFailsRrtWithSmoothingSucceeds) {
   }
   // ... and P_full does not get out of it.
   std::mt19937_64 rng(2);
-  const BoundResult full = solveFull(c.scene, c.skeleton, c.start, options, rng, &c.seq);
+  const BoundVerdict full = solveFull(c.scene, c.skeleton, c.start, options, rng, &c.seq);
   ASSERT_FALSE(full.feasible);
 
-  const RrtBoundResult r =
-      solveRrt(c.scene, c.skeleton, c.start, options, testRrtOptions(), rng, c.seq);
+  const RrtRun r = runRrt(c.scene, c.skeleton, c.start, options, testRrtOptions(), rng, c.seq);
   ASSERT_TRUE(r.bound.feasible) << r.bound.reason;
   EXPECT_TRUE(r.stats.used);
   EXPECT_TRUE(r.stats.smoothed) << r.stats.smoothing_reason;
@@ -186,7 +185,8 @@ TEST(Rrt, NarrowPassageFullFailsRrtWithSmoothingSucceeds) {
   // Shortcutting and smoothing only shorten the tool's and part's travel.
   EXPECT_LT(r.stats.path_length_shortcut, r.stats.path_length_before);
   EXPECT_GT(r.stats.path_length_after, 0.0);
-  EXPECT_EQ(r.bound.kind, ProblemKind::kFull);
+  EXPECT_EQ(r.bound.kind, BoundKind::kRrt);
+  EXPECT_EQ(r.bound.solution.kind, ProblemKind::kFull);
   EXPECT_EQ(r.bound.solution.numSlices(), 4 * options.komo.slices_per_phase + 1);
   EXPECT_TRUE(r.bound.rechecked && r.bound.recheck.ok) << r.bound.recheck.summary();
   const RecheckReport fine = recheckSolution(c.scene, r.bound.solution, fineRecheck(options));
@@ -204,7 +204,7 @@ TEST(Rrt, CompoundSpaceBothRobotsNeverCollide) {
   RrtOptions rrt = testRrtOptions();
   rrt.smooth = false;
   std::mt19937_64 rng(3);
-  const RrtBoundResult r = solveRrt(c.scene, c.skeleton, c.start, options, rrt, rng, c.seq);
+  const RrtRun r = runRrt(c.scene, c.skeleton, c.start, options, rrt, rng, c.seq);
   ASSERT_TRUE(r.bound.feasible) << r.bound.reason;
   EXPECT_FALSE(r.stats.smoothed);
   ASSERT_EQ(r.stats.robots.size(), 4u);
@@ -261,7 +261,7 @@ TEST(Rrt, EnclosedTargetNotFoundWithinTheBudget) {
   RrtOptions rrt = testRrtOptions();
   rrt.max_iterations = 150;
   std::mt19937_64 rng(4);
-  const RrtBoundResult r = solveRrt(c.scene, c.skeleton, c.start, options, rrt, rng, c.seq);
+  const RrtRun r = runRrt(c.scene, c.skeleton, c.start, options, rrt, rng, c.seq);
   EXPECT_FALSE(r.bound.feasible);
   EXPECT_TRUE(r.stats.used);
   EXPECT_EQ(r.stats.failed_phase, 2) << "the mobile robot cannot enter the ring for the handover";
@@ -280,9 +280,9 @@ TEST(Rrt, ReproducibleForTheSameSeed) {
   rrt.smooth = false;
   rrt.resolution = 0.05;  // determinism does not need the fine check (keeps ASan runs short)
   std::mt19937_64 rng_a(7), rng_b(7), rng_c(8);
-  const RrtBoundResult a = solveRrt(c.scene, c.skeleton, c.start, options, rrt, rng_a, c.seq);
-  const RrtBoundResult b = solveRrt(c.scene, c.skeleton, c.start, options, rrt, rng_b, c.seq);
-  const RrtBoundResult d = solveRrt(c.scene, c.skeleton, c.start, options, rrt, rng_c, c.seq);
+  const RrtRun a = runRrt(c.scene, c.skeleton, c.start, options, rrt, rng_a, c.seq);
+  const RrtRun b = runRrt(c.scene, c.skeleton, c.start, options, rrt, rng_b, c.seq);
+  const RrtRun d = runRrt(c.scene, c.skeleton, c.start, options, rrt, rng_c, c.seq);
   ASSERT_TRUE(a.bound.feasible && b.bound.feasible && d.bound.feasible);
   EXPECT_EQ(a.stats.tree_sizes, b.stats.tree_sizes);
   EXPECT_EQ(a.stats.iterations, b.stats.iterations);

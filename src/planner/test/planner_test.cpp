@@ -1,12 +1,20 @@
+// The planner's units: velocity retiming, the epsilon rule and the ranking, the horizon, the
+// failure memory, the retry budgets, the walk of the hierarchy (with fake bounds), the
+// statistics, and the options' JSON.
 #include <gtest/gtest.h>
 
 #include <cmath>
 
 #include "core/error.hpp"
-#include "core/hash.hpp"
+#include "komo/bounds.hpp"
+#include "motion/rrt.hpp"
+#include "planner/candidates.hpp"
+#include "planner/failure_memory.hpp"
+#include "planner/hierarchy.hpp"
+#include "planner/horizon.hpp"
 #include "planner/options.hpp"
-#include "planner/plan_document.hpp"
-#include "planner/planner.hpp"
+#include "planner/plan_records.hpp"
+#include "planner/statistics.hpp"
 
 namespace baustelle::planner {
 namespace {
@@ -46,71 +54,294 @@ TEST(Retime, InfiniteLimitsKeepTheTiming) {
   EXPECT_EQ(retimeToVelocityLimits(times, 2, {q}, {inf}), times);
 }
 
-PlanHeader smallHeader() {
-  PlanHeader h;
-  h.design = {{"name", "d"}, {"parts", 2}, {"hash", fnv1a64("x")}, {"file", nullptr}};
-  h.robots = {{"crane", {{"joints", {"a"}}}}, {"mobile", {{"joints", {"b", "c"}}}}};
-  h.site = {{"part_scale", 0.8}, {"stock", nlohmann::json::array()}};
-  h.options = toJson(PlannerOptions{});
-  h.seed = 42;
-  h.parts_total = 2;
-  h.q_crane_start = Eigen::VectorXd::Constant(1, 0.1);
-  h.q_mobile_start = Eigen::VectorXd::Constant(2, 0.2);
+/// Candidates with the given psi values, in breadth-first order.
+std::vector<Candidate> withPsi(const std::vector<double>& psi) {
+  std::vector<Candidate> out;
+  for (std::size_t i = 0; i < psi.size(); ++i) {
+    Candidate c;
+    c.psi = psi[i];
+    c.order = static_cast<int>(i);
+    c.parts = {static_cast<int>(i)};
+    out.push_back(c);
+  }
+  return out;
+}
+
+std::vector<int> orders(const std::vector<Candidate>& all) {
+  std::vector<int> out;
+  for (const Candidate& c : all) out.push_back(c.order);
+  return out;
+}
+
+TEST(EpsilonRule, StopsAtTheFirstPrefixWhoseBestTwoAreCloseEnough) {
+  // min 2 candidates, epsilon 0.5: the gap tolerated at size m is 0.5 m / 2.
+  // Sizes: 2: best -1, second 0 (gap 1 > 0.5); 3: best -1, second -0.4 (0.6 <= 0.75).
+  EXPECT_EQ(epsilonPrefix(withPsi({0, -1, -0.4, -5}), 2, 0.5), 3u);
+  // Equal best two: the minimum size is enough.
+  EXPECT_EQ(epsilonPrefix(withPsi({-2, -2, -9}), 2, 0.5), 2u);
+  // Never close enough: all of them.
+  EXPECT_EQ(epsilonPrefix(withPsi({0, -10, -20}), 2, 0.1), 3u);
+  // Fewer candidates than the minimum: all of them.
+  EXPECT_EQ(epsilonPrefix(withPsi({-1}), 4, 0.25), 1u);
+  EXPECT_EQ(epsilonPrefix({}, 4, 0.25), 0u);
+}
+
+TEST(Ranking, PrefixByPsiThenTheRestWaitingPartsLast) {
+  // B' = the first 3 (as above); at n_h = 1 the rest follows, by psi; a waiting candidate last.
+  std::vector<Candidate> all = withPsi({0, -1, -0.4, -5, -3});
+  all[1].known_failing = true;
+  rankCandidates(all, 1, 2, 0.5, 6);
+  EXPECT_EQ(orders(all), (std::vector<int>{2, 0, 3, 4, 1}));
+  EXPECT_TRUE(all[0].in_prefix && all[1].in_prefix && !all[2].in_prefix);
+  // At n_h > 1 only B' is kept, at most max_candidates of it.
+  all = withPsi({0, -1, -0.4, -5, -3});
+  rankCandidates(all, 2, 2, 0.5, 2);
+  EXPECT_EQ(orders(all), (std::vector<int>{1, 2}));
+  // Ties in psi keep the breadth-first order.
+  all = withPsi({-1, -1, -1});
+  rankCandidates(all, 1, 3, 0.0, 6);
+  EXPECT_EQ(orders(all), (std::vector<int>{0, 1, 2}));
+}
+
+TEST(Horizon, ShrinksOnFailureAndGrowsAfterTwoSuccesses) {
+  Horizon h(3);
+  EXPECT_EQ(h.next(10), 3);
+  EXPECT_EQ(h.next(2), 2);  // never more than the parts left
+  EXPECT_TRUE(h.failed(3));
+  EXPECT_EQ(h.n_h(), 2);
+  EXPECT_TRUE(h.failed(2));
+  EXPECT_EQ(h.n_h(), 1);
+  EXPECT_FALSE(h.failed(1));  // stuck
+  std::vector<int> seen;
+  for (int i = 0; i < 6; ++i) {
+    h.succeeded();
+    seen.push_back(h.n_h());
+  }
+  EXPECT_EQ(seen, (std::vector<int>{1, 2, 2, 3, 3, 3}));
+  // A failure resets the successes in a row.
+  Horizon g(2, 1, 0);
+  g.succeeded();
+  EXPECT_EQ(g.successesInRow(), 1);
+  EXPECT_TRUE(g.failed(2));
+  EXPECT_EQ(g.successesInRow(), 0);
+  // A resumed horizon continues where it was.
+  Horizon r(3, 2, 1);
+  r.succeeded();
+  EXPECT_EQ(r.n_h(), 3);
+  EXPECT_EQ(r.successesInRow(), 0);
+}
+
+TEST(FailureMemory, TenureDoublesAndLongerCandidatesOnlyGiveAFirstReason) {
+  FailureMemory m(4);
+  EXPECT_FALSE(m.failedBefore(0));
+  const std::vector<int> one = {0};
+  m.recordFailure(one, "P_seq: a", 10);
+  EXPECT_EQ(m.tenure(0), FailureMemory::kFirstTenure);
+  EXPECT_EQ(m.retryAt(0), 14);
+  EXPECT_TRUE(m.waiting(0, 13));
+  EXPECT_FALSE(m.waiting(0, 14));
+  m.recordFailure(one, "P_full: b", 14);
+  EXPECT_EQ(m.tenure(0), 8);
+  EXPECT_EQ(m.retryAt(0), 22);
+  m.recordFailure(one, "P_full: c", 22);
+  EXPECT_EQ(m.tenure(0), 16);
+  EXPECT_EQ(*m.reason(0), "P_full: c");
+  // A two-part candidate: a reason for parts without one, no waiting.
+  const std::vector<int> two = {0, 1};
+  m.recordFailure(two, "P_pose: d", 30);
+  EXPECT_EQ(*m.reason(0), "P_full: c");
+  EXPECT_EQ(*m.reason(1), "P_pose: d");
+  EXPECT_TRUE(m.failedBefore(1));
+  EXPECT_FALSE(m.waiting(1, 30));
+  // Unreachable parts wait for ever, also after failing again.
+  m.markUnreachable(2, "outside the reach");
+  m.recordFailure(std::vector<int>{2}, "P_pose: e", 40);
+  EXPECT_TRUE(m.waiting(2, 1 << 30));
+}
+
+TEST(FailureMemory, RecordsRestoreTheSameState) {
+  Design d;
+  for (const char* id : {"A", "B", "C"}) {
+    Part p;
+    p.id = id;
+    d.parts.push_back(p);
+  }
+  FailureMemory m(3);
+  m.recordFailure(std::vector<int>{2}, "P_seq: x", 5);
+  m.markUnreachable(0, "reach");
+  const std::vector<plan::FailureRecord> r = m.records(d);
+  ASSERT_EQ(r.size(), 2u);
+  EXPECT_EQ(r[0].part, "A");
+  EXPECT_EQ(r[0].retry_at, -1);
+  EXPECT_EQ(r[1].part, "C");
+  EXPECT_EQ(r[1].retry_at, 9);
+  FailureMemory back(3);
+  back.restore(r, d);
+  EXPECT_EQ(back.records(d).size(), 2u);
+  EXPECT_EQ(back.retryAt(2), 9);
+  EXPECT_TRUE(back.waiting(0, 1 << 30));
+  EXPECT_FALSE(back.failedBefore(1));
+}
+
+/// A bound that answers as told and remembers what it was asked.
+class FakeBound final : public komo::Bound {
+ public:
+  FakeBound(BoundKind kind, bool feasible, int* calls = nullptr)
+      : kind_(kind), feasible_(feasible), calls_(calls) {}
+  BoundKind kind() const override { return kind_; }
+  komo::BoundBudget defaultBudget() const override { return {.max_restarts = 8, .t_max = 2.0}; }
+  komo::BoundVerdict solve(const komo::BoundQuery& q, const komo::BoundBudget& budget,
+                           std::mt19937_64& rng) override {
+    if (calls_) ++*calls_;
+    previous = q.previous ? q.previous->kind : BoundKind::kStab;
+    budget_seen = budget;
+    komo::BoundVerdict v;
+    v.kind = kind_;
+    v.feasible = feasible_;
+    v.reason = feasible_ ? "" : "no";
+    v.cost = static_cast<double>(rng() % 1000);
+    return v;
+  }
+  BoundKind previous = BoundKind::kStab;
+  komo::BoundBudget budget_seen;
+
+ private:
+  BoundKind kind_;
+  bool feasible_;
+  int* calls_;
+};
+
+Hierarchy fakes(const std::vector<std::tuple<StageRole, BoundKind, bool>>& stages) {
+  Hierarchy h;
+  for (const auto& [role, kind, ok] : stages)
+    h.push_back({role, std::make_unique<FakeBound>(kind, ok)});
   return h;
 }
 
-SubgoalRecord record(int index, double t0, const std::string& part) {
-  SubgoalRecord r;
-  r.meta = {{"index", index}, {"parts", {part}}, {"t_begin", t0}, {"t_end", t0 + 2}};
-  for (int s = 1; s <= 2; ++s) {
-    r.t.push_back(t0 + s);
-    r.q_crane.push_back(Eigen::VectorXd::Constant(1, t0 + s + 1.0 / 3.0));
-    r.q_mobile.push_back(Eigen::VectorXd::Constant(2, -(t0 + s) / 7.0));
-  }
-  r.grasps.push_back({{"part", part},
-                      {"robot", "mobile"},
-                      {"t_begin", t0 + 1},
-                      {"t_end", t0 + 2},
-                      {"subgoal", index}});
-  r.placements.push_back({{"part", part}, {"t", t0 + 2}, {"subgoal", index}});
-  return r;
+FakeBound& fake(Hierarchy& h, int i) { return static_cast<FakeBound&>(*h[i].bound); }
+
+Evaluation walk(const Hierarchy& h, std::vector<BoundKind>* seen = nullptr) {
+  std::mt19937_64 rng(1);
+  return evaluateCandidate(
+      h, komo::BoundQuery{}, [](const komo::Bound& b) { return b.defaultBudget(); }, rng,
+      [&](const komo::BoundVerdict& v) {
+        if (seen) seen->push_back(v.kind);
+      },
+      "test");
 }
 
-// The file a resumed run rewrites must be byte for byte the file it read (plus what follows).
-TEST(PlanDocument, RoundTripsThroughItsOwnFile) {
-  PlanDocument doc(smallHeader());
-  doc.append(record(0, 0.0, "A"));
-  doc.append(record(1, 2.0, "B"));
-  PlanStatus status;
-  status.complete = true;
-  const std::string text = doc.text(status);
-  const nlohmann::json parsed = nlohmann::json::parse(text);
-  EXPECT_EQ(parsed["trajectory"]["t"].size(), 5u);
-  EXPECT_EQ(parsed["placements"].size(), 2u);
-  const PlanDocument back = PlanDocument::fromJson(parsed, "plan.json");
-  EXPECT_EQ(back.text(status), text);
-  EXPECT_EQ(back.placedIds(), (std::vector<std::string>{"A", "B"}));
-  EXPECT_DOUBLE_EQ(back.lastTime(), 4.0);
-  EXPECT_EQ(back.lastMobile(), doc.lastMobile());
+TEST(Hierarchy, NecessaryBoundsInOrderThenTheFirstSufficientThatSucceeds) {
+  using R = StageRole;
+  using K = BoundKind;
+  Hierarchy h = fakes({{R::kRank, K::kStab, true},
+                       {R::kNecessary, K::kPose, true},
+                       {R::kNecessary, K::kSeq, true},
+                       {R::kSufficient, K::kFull, false},
+                       {R::kSufficient, K::kRrt, true}});
+  std::vector<BoundKind> seen;
+  const Evaluation e = walk(h, &seen);
+  EXPECT_TRUE(e.accepted);
+  EXPECT_EQ(e.verdict.kind, K::kRrt);
+  // P_stab ranks and is not walked; P_full and P_RRT both start from P_seq's verdict.
+  EXPECT_EQ(seen, (std::vector<BoundKind>{K::kPose, K::kSeq, K::kFull, K::kRrt}));
+  EXPECT_EQ(fake(h, 2).previous, K::kPose);
+  EXPECT_EQ(fake(h, 3).previous, K::kSeq);
+  EXPECT_EQ(fake(h, 4).previous, K::kSeq);
 }
 
-TEST(PlanDocument, RejectsForeignFilesWithTheirPlace) {
-  EXPECT_THROW(PlanDocument::fromJson({{"format", "x"}}, "f.json"), InputError);
-  nlohmann::json j = nlohmann::json::parse(PlanDocument(smallHeader()).text({}));
-  j["version"] = 2;
-  try {
-    PlanDocument::fromJson(j, "f.json");
-    FAIL() << "version 2 accepted";
-  } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("f.json"), std::string::npos);
-    EXPECT_NE(std::string(e.what()).find("version"), std::string::npos);
-  }
+TEST(Hierarchy, AFailedNecessaryBoundStopsTheWalkWithItsReason) {
+  using R = StageRole;
+  using K = BoundKind;
+  Hierarchy h = fakes({{R::kNecessary, K::kPose, false}, {R::kSufficient, K::kFull, true}});
+  std::vector<BoundKind> seen;
+  const Evaluation e = walk(h, &seen);
+  EXPECT_FALSE(e.accepted);
+  EXPECT_EQ(e.reason, "P_pose: no");
+  EXPECT_EQ(seen, (std::vector<BoundKind>{K::kPose}));
+  // Every sufficient bound failing: all their reasons.
+  Hierarchy s = fakes({{R::kSufficient, K::kFull, false}, {R::kSufficient, K::kRrt, false}});
+  EXPECT_EQ(walk(s).reason, "P_full: no; P_RRT: no");
+  // An ablation: without P_pose, P_seq is the first bound and sees no previous verdict.
+  Hierarchy a = fakes({{R::kNecessary, K::kSeq, true}, {R::kSufficient, K::kFull, true}});
+  EXPECT_TRUE(walk(a).accepted);
+  EXPECT_EQ(fake(a, 0).previous, K::kStab);  // none
 }
 
-TEST(PlanDocument, AppendRejectsTimeGoingBackwards) {
-  PlanDocument doc(smallHeader());
-  doc.append(record(0, 0.0, "A"));
-  EXPECT_THROW(doc.append(record(1, 0.5, "B")), std::invalid_argument);
+TEST(Hierarchy, DefaultIsStabPoseSeqFullRrt) {
+  PlannerOptions o;
+  const StabilityModel empty;
+  const Hierarchy h = defaultHierarchy(o, empty);
+  std::vector<BoundKind> kinds;
+  for (const Stage& s : h) kinds.push_back(s.bound->kind());
+  EXPECT_EQ(kinds, (std::vector<BoundKind>{BoundKind::kStab, BoundKind::kPose, BoundKind::kSeq,
+                                           BoundKind::kFull, BoundKind::kRrt}));
+  EXPECT_EQ(rankBound(h)->kind(), BoundKind::kStab);
+  o.use_rrt = false;
+  EXPECT_EQ(defaultHierarchy(o, empty).size(), 4u);
+}
+
+TEST(RetryBudget, GrowsRestartsAndIterationsWithTheirSafetyNets) {
+  PlannerOptions o;
+  o.retry_restarts = 63;
+  o.rrt_retry_iterations = 8000;
+  const FakeBound pose(BoundKind::kPose, true);  // 8 restarts, t_max 2 s
+  EXPECT_EQ(retryBudget(pose, false, o).max_restarts, 8);
+  const komo::BoundBudget b = retryBudget(pose, true, o);
+  EXPECT_EQ(b.max_restarts, 63);
+  EXPECT_DOUBLE_EQ(b.t_max, 2.0 * 64 / 9);
+  // A retry budget below the default keeps the default.
+  o.retry_restarts = 4;
+  EXPECT_EQ(retryBudget(pose, true, o).max_restarts, 8);
+  // P_RRT: iterations per phase.
+  const motion::RrtBound rrt(komo::BoundOptions{}, motion::RrtOptions{});  // 2000, 10 s
+  const komo::BoundBudget r = retryBudget(rrt, true, o);
+  EXPECT_EQ(r.max_iterations, 8000);
+  EXPECT_DOUBLE_EQ(r.t_max, 40.0);
+  // P_full is not scaled.
+  const komo::FullBound full(komo::BoundOptions{});
+  EXPECT_DOUBLE_EQ(retryBudget(full, true, o).t_max, full.defaultBudget().t_max);
+}
+
+plan::Subgoal subgoal(int n_h, BoundKind used, int pose_calls, int pose_restarted, double full_s,
+                      double rrt_s) {
+  plan::Subgoal s;
+  s.n_h = n_h;
+  s.bound_used = used;
+  s.attemptsOf(BoundKind::kPose) = {pose_calls, pose_calls, 0, pose_restarted, 1};
+  s.attemptsOf(BoundKind::kSeq) = {1, 1, 0, 0, 1};
+  s.secondsOf(BoundKind::kStab) = 0.25;
+  s.secondsOf(BoundKind::kPose) = 0.5;
+  s.secondsOf(BoundKind::kSeq) = 1.0;
+  s.secondsOf(BoundKind::kFull) = full_s;
+  s.secondsOf(BoundKind::kRrt) = rrt_s;
+  s.total_seconds = 2.0 + full_s + rrt_s;
+  return s;
+}
+
+TEST(Statistics, FromAHandMadePlan) {
+  plan::Plan p;
+  p.header.design.parts = 5;
+  p.subgoals = {subgoal(1, BoundKind::kFull, 2, 1, 1.0, 0.0),
+                subgoal(2, BoundKind::kRrt, 1, 0, 2.0, 4.0),
+                subgoal(1, BoundKind::kFull, 1, 1, 0.5, 0.0)};
+  p.placements.resize(4);
+  const plan::Statistics s = statisticsOf(p);
+  EXPECT_EQ(s.parts_placed, 4);
+  EXPECT_EQ(s.parts_total, 5);
+  EXPECT_EQ(s.subgoals, 3);
+  EXPECT_EQ(s.nlp_instances, 4 + 3);  // P_pose calls + P_seq calls
+  EXPECT_DOUBLE_EQ(s.nlp_restarted_percent, 100.0 * 2 / 7);
+  EXPECT_EQ(s.motion_problems, 3);
+  EXPECT_DOUBLE_EQ(s.rrt_percent, 100.0 / 3);
+  EXPECT_EQ(s.n_h, (std::vector<int>{1, 2, 1}));
+  EXPECT_DOUBLE_EQ(s.logic_stab_seconds, 0.75);
+  EXPECT_DOUBLE_EQ(s.pose_seconds, 1.5);
+  EXPECT_DOUBLE_EQ(s.seq_seconds, 3.0);
+  EXPECT_DOUBLE_EQ(s.rrt_full_seconds, 3.5 + 4.0);
+  EXPECT_DOUBLE_EQ(s.total_seconds, 6.0 + 7.5);
+  EXPECT_EQ(statisticsOf(plan::Plan{}).rrt_percent, 0.0);  // no division by zero
+  const std::string text = formatStatistics(s);
+  EXPECT_NE(text.find("parts placed 4/5 in 3 subgoals"), std::string::npos) << text;
 }
 
 TEST(Options, JsonRoundTripAndValidation) {

@@ -82,58 +82,55 @@ double luminance(const std::string& hex) {
   return 0.2126 * ((v >> 16) & 0xff) + 0.7152 * ((v >> 8) & 0xff) + 0.0722 * (v & 0xff);
 }
 
-json poseJson(const Pose& X) {
-  const Quat q(X.linear());
-  return {
-      X.translation().x(), X.translation().y(), X.translation().z(), q.w(), q.x(), q.y(), q.z()};
-}
-
 /// A plan in the shape of docs/plan-format.md: order[i] placed by subgoal i / per_subgoal.
-json planFor(const Design& d, const std::vector<int>& order, int per_subgoal, double t_step = 4) {
-  json plan = {{"format", "baustelle-plan"},
-               {"version", 1},
-               {"complete", true},
-               {"design", {{"name", d.name}, {"parts", d.size()}}},
-               {"options", {{"psi", "neighbors"}, {"n-max", per_subgoal}}},
-               {"site", {{"part_scale", 1.0}, {"stock", json::array()}}},
-               {"subgoals", json::array()},
-               {"placements", json::array()},
-               {"grasps", json::array()}};
+plan::Plan planFor(const Design& d, const std::vector<int>& order, int per_subgoal,
+                   double t_step = 4) {
+  plan::Plan plan;
+  plan.status.complete = true;
+  plan.header.design.name = d.name;
+  plan.header.design.parts = d.size();
+  plan.header.options = {{"psi", "neighbors"}, {"n-max", per_subgoal}};
+  plan.header.site.part_scale = 1.0;
   double t = 0;
   for (size_t s = 0; s < order.size(); ++s) {
     const int i = order[s];
-    const size_t g = s / per_subgoal;
-    if (plan["subgoals"].size() <= g) {
-      plan["subgoals"].push_back({{"index", g},
-                                  {"n_h", per_subgoal},
-                                  {"parts", json::array()},
-                                  {"t_begin", t},
-                                  {"t_end", t},
-                                  {"psi", -1.0 - g},
-                                  {"bound_used", g % 2 ? "rrt" : "full"},
-                                  {"seconds",
-                                   {{"logic_stab", 0.1},
-                                    {"pose", 0.2},
-                                    {"seq", 0.3},
-                                    {"full", 0.4 * (g + 1)},
-                                    {"rrt", g % 2 ? 0.5 : 0.0},
-                                    {"total", 1.0 + 0.4 * (g + 1) + (g % 2 ? 0.5 : 0.0)}}}});
+    const int g = static_cast<int>(s) / per_subgoal;
+    if (static_cast<int>(plan.subgoals.size()) <= g) {
+      plan::Subgoal sub;
+      sub.index = g;
+      sub.n_h = per_subgoal;
+      sub.t_begin = sub.t_end = t;
+      sub.psi = -1.0 - g;
+      sub.bound_used = g % 2 ? BoundKind::kRrt : BoundKind::kFull;
+      sub.secondsOf(BoundKind::kStab) = 0.1;
+      sub.secondsOf(BoundKind::kPose) = 0.2;
+      sub.secondsOf(BoundKind::kSeq) = 0.3;
+      sub.secondsOf(BoundKind::kFull) = 0.4 * (g + 1);
+      sub.secondsOf(BoundKind::kRrt) = g % 2 ? 0.5 : 0.0;
+      sub.total_seconds = 1.0 + 0.4 * (g + 1) + (g % 2 ? 0.5 : 0.0);
+      plan.subgoals.push_back(sub);
     }
     Pose stock = Pose::Identity();
     stock.translation() = Vec3(-10.0 - 2.0 * i, -5, 0.5);
-    plan["site"]["stock"].push_back({{"part", d.parts[i].id}, {"X_WP", poseJson(stock)}});
-    plan["grasps"].push_back(
-        {{"part", d.parts[i].id}, {"robot", "crane"}, {"t_begin", t + 1}, {"t_end", t + 3}});
+    plan.header.site.stock.push_back({d.parts[i].id, plan::toRecord(stock)});
+    plan::Grasp grasp;
+    grasp.part = d.parts[i].id;
+    grasp.t_begin = t + 1;
+    grasp.t_end = t + 3;
+    plan.grasps.push_back(grasp);
     t += t_step;
-    plan["subgoals"][g]["parts"].push_back(d.parts[i].id);
-    plan["subgoals"][g]["t_end"] = t;
-    plan["placements"].push_back({{"part", d.parts[i].id}, {"t", t}, {"subgoal", g}});
+    plan.subgoals[g].parts.push_back(d.parts[i].id);
+    plan.subgoals[g].t_end = t;
+    plan.placements.push_back({d.parts[i].id, t, g});
   }
-  plan["statistics"] = {
-      {"nlp_restarted_percent", 12.5},
-      {"rrt_percent", 50.0},
-      {"seconds",
-       {{"logic_stab", 0.3}, {"pose", 0.6}, {"seq", 0.9}, {"rrt_full", 2.9}, {"total", 4.7}}}};
+  plan::Statistics& st = plan.status.statistics;
+  st.nlp_restarted_percent = 12.5;
+  st.rrt_percent = 50.0;
+  st.logic_stab_seconds = 0.3;
+  st.pose_seconds = 0.6;
+  st.seq_seconds = 0.9;
+  st.rrt_full_seconds = 2.9;
+  st.total_seconds = 4.7;
   return plan;
 }
 
@@ -160,40 +157,34 @@ const Figure& figure(const std::vector<Figure>& figures, const std::string& file
   return none;
 }
 
-TEST(RunReport, ParsesThePlansStatisticsAndSubgoals) {
+TEST(RunReport, LabelsTheRunFromItsOptions) {
   const Design& d = row();
-  const RunData run = parseRun(planFor(d, rightToLeft(d), 2), "row.plan.json");
+  const RunData run = runData(planFor(d, rightToLeft(d), 2), "row.plan.json");
   EXPECT_EQ(run.label, "\u03c8=neighbors, n_max=2");
-  ASSERT_EQ(run.subgoals.size(), 3u);
-  EXPECT_EQ(run.subgoals[1].n_h, 2);
-  EXPECT_EQ(run.subgoals[1].bound_used, "rrt");
-  EXPECT_DOUBLE_EQ(run.subgoals[2].seconds[3], 1.2);
-  EXPECT_EQ(run.placement_part.size(), 6u);
-  EXPECT_DOUBLE_EQ(run.rrt_percent, 50.0);
-  EXPECT_DOUBLE_EQ(run.table_seconds[4], 4.7);
+  EXPECT_EQ(run.psi, "neighbors");
+  EXPECT_EQ(run.n_max, 2);
+  plan::Plan bare = planFor(d, rightToLeft(d), 2);
+  bare.header.options = nlohmann::json::object();
+  EXPECT_EQ(runData(bare, "dir/row.plan.json").label, "row.plan");
 }
 
-TEST(RunReport, BadPlansThrowInputErrorsNamingThePlace) {
+TEST(RunReport, PartsNotInTheDesignAreInputErrorsNamingThePlace) {
   const Design& d = row();
-  json plan = planFor(d, rightToLeft(d), 1);
-  plan["subgoals"][1].erase("n_h");
+  plan::Plan plan = planFor(d, rightToLeft(d), 1);
+  plan.placements[2].part = "NOPE";
   try {
-    parseRun(plan, "p.json");
+    runFigures({runData(plan, "p.json")}, {&d});
     FAIL();
   } catch (const InputError& e) {
-    EXPECT_NE(std::string(e.what()).find("/subgoals/1"), std::string::npos) << e.what();
-    EXPECT_NE(std::string(e.what()).find("n_h"), std::string::npos) << e.what();
+    EXPECT_EQ(e.where(), "/placements/2/part") << e.what();
   }
-  EXPECT_THROW(parseRun(json{{"format", "baustelle-frames"}}, "p.json"), InputError);
-  plan = planFor(d, rightToLeft(d), 1);
-  plan["placements"][0]["t"] = "soon";
-  EXPECT_THROW(parseRun(plan, "p.json"), InputError);
+  EXPECT_THROW(replayFromPlan(plan, "p.json", d), InputError);
 }
 
 TEST(RunReport, SequenceFigureHasOneShapePerPartDarkToLightInPlacementOrder) {
   const Design& d = row();
   const std::vector<int> order = rightToLeft(d);
-  const std::vector<RunData> runs = {parseRun(planFor(d, order, 1), "row.plan.json")};
+  const std::vector<RunData> runs = {runData(planFor(d, order, 1), "row.plan.json")};
   const std::vector<Figure> figures = runFigures(runs, {&d});
   const std::string& svg = figure(figures, "sequence.svg").svg;
   EXPECT_EQ(xmlProblem(svg), "");
@@ -224,8 +215,8 @@ TEST(RunReport, SequenceFigureHasOneShapePerPartDarkToLightInPlacementOrder) {
 
 TEST(RunReport, RunChartsAreWellFormedWithOneMarkPerValue) {
   const Design& d = row();
-  const std::vector<RunData> runs = {parseRun(planFor(d, rightToLeft(d), 2), "a.plan.json"),
-                                     parseRun(planFor(d, rightToLeft(d), 1), "b.plan.json")};
+  const std::vector<RunData> runs = {runData(planFor(d, rightToLeft(d), 2), "a.plan.json"),
+                                     runData(planFor(d, rightToLeft(d), 1), "b.plan.json")};
   const std::vector<Figure> figures = runFigures(runs, {&d, &d});
   std::set<std::string> files;
   for (const Figure& f : figures) {
@@ -246,8 +237,8 @@ TEST(RunReport, RunChartsAreWellFormedWithOneMarkPerValue) {
 
 TEST(RunReport, ComparisonTableHasTheRunsThenTheReferenceRows) {
   const Design& d = row();
-  const std::vector<RunData> runs = {parseRun(planFor(d, rightToLeft(d), 2), "a.plan.json"),
-                                     parseRun(planFor(d, rightToLeft(d), 1), "b.plan.json")};
+  const std::vector<RunData> runs = {runData(planFor(d, rightToLeft(d), 2), "a.plan.json"),
+                                     runData(planFor(d, rightToLeft(d), 1), "b.plan.json")};
   std::vector<std::string> header;
   std::vector<std::vector<std::string>> rows;
   comparisonTable(runs, header, rows);
@@ -319,7 +310,7 @@ TEST(RunReport, MalformedFramesThrowInputErrors) {
 
 TEST(RunReport, PlanOnlyReplayGoesFromStockToTarget) {
   const Design& d = row();
-  const json plan = planFor(d, rightToLeft(d), 1);
+  const plan::Plan plan = planFor(d, rightToLeft(d), 1);
   const Replay r = replayFromPlan(plan, "p.json", d);
   ASSERT_EQ(r.keys.size(), static_cast<size_t>(d.size()));
   for (int i = 0; i < d.size(); ++i) {
@@ -336,8 +327,8 @@ TEST(RunReport, PlanOnlyReplayGoesFromStockToTarget) {
 TEST(RunReport, ViewerDataJoinsPartsWithTheirPlacement) {
   const Design& d = row();
   const std::vector<int> order = rightToLeft(d);
-  const json plan = planFor(d, order, 2);
-  const RunData run = parseRun(plan, "p.json");
+  const plan::Plan plan = planFor(d, order, 2);
+  const RunData run = runData(plan, "p.json");
   const json v = viewerData(run, d, replayFromPlan(plan, "p.json", d), {true, true, false});
   EXPECT_EQ(v["format"], "baustelle-viewer-data");
   ASSERT_EQ(v["parts"].size(), static_cast<size_t>(d.size()));
@@ -357,8 +348,8 @@ TEST(RunReport, ViewerDataJoinsPartsWithTheirPlacement) {
 
 TEST(RunReport, WriteReportFillsTheTemplateAndWritesEveryFile) {
   const Design& d = row();
-  const json plan = planFor(d, rightToLeft(d), 1);
-  const std::vector<RunData> runs = {parseRun(plan, "p.json")};
+  const plan::Plan plan = planFor(d, rightToLeft(d), 1);
+  const std::vector<RunData> runs = {runData(plan, "p.json")};
   ReportPage page;
   page.title = "A <row> & more";
   page.figures = runFigures(runs, {&d});

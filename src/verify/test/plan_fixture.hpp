@@ -23,6 +23,7 @@
 #include "komo/bounds.hpp"
 #include "komo/scene.hpp"
 #include "komo/skeleton.hpp"
+#include "plan/plan_io.hpp"
 #include "robot/urdf.hpp"
 #include "site/layout.hpp"
 #include "verify/plan.hpp"
@@ -44,11 +45,11 @@ inline const Design& pavilion() {
   return design;
 }
 
-inline nlohmann::json vectorJson(const Eigen::VectorXd& v) {
-  nlohmann::json j = nlohmann::json::array();
+inline std::vector<double> limits(const Eigen::VectorXd& v) {
+  std::vector<double> out;
   for (Eigen::Index i = 0; i < v.size(); ++i)
-    j.push_back(std::clamp(v[i], -1e30, 1e30));  // continuous joints: +-1e30 stand for inf
-  return j;
+    out.push_back(std::clamp(v[i], -1e30, 1e30));  // continuous joints: +-1e30 stand for inf
+  return out;
 }
 
 /// Plans `order` (part ids), one part per subgoal, with komo's P_full; the plan JSON of
@@ -60,50 +61,31 @@ inline nlohmann::json makePlan(const Design& design, const std::vector<std::stri
   const RobotModel crane = loadUrdf(crane_path);
   const RobotModel mobile = loadUrdf(mobile_path);
   const SiteLayout layout = computeSiteLayout(design, crane, mobile);
-  const double part_scale = SiteOptions{}.part_scale;
 
-  nlohmann::json plan;
-  plan["format"] = "baustelle-plan";
-  plan["version"] = 1;
-  plan["design"] = {{"name", design.name},
-                    {"parts", design.size()},
-                    {"hash", fnv1a64(designToJson(design))},
-                    {"file", nullptr},
-                    {"origin",
-                     {{"generator", design.origin.generator},
-                      {"seed", design.origin.seed},
-                      {"params", design.origin.params}}}};
+  plan::Header h;
+  h.design = {design.name, design.size(), fnv1a64(designToJson(design)), std::nullopt,
+              design.origin};
   auto robot = [&](const RobotModel& m, const std::string& urdf, const std::string& path,
                    const Pose& X_WB, const std::string& tool, const Eigen::VectorXd& lower,
                    const Eigen::VectorXd& upper) {
-    nlohmann::json joints = nlohmann::json::array();
-    for (int i = 0; i < m.nq; ++i) joints.push_back(m.qName(i));
-    return nlohmann::json{{"urdf", urdf},
-                          {"urdf_hash", fnv1a64(fileText(path))},
-                          {"X_WB", poseToJson(X_WB)},
-                          {"tool", tool},
-                          {"joints", joints},
-                          {"lower", vectorJson(lower)},
-                          {"upper", vectorJson(upper)}};
+    plan::RobotRecord r{urdf, fnv1a64(fileText(path)), plan::toRecord(X_WB), tool, {}, {}, {}};
+    for (int i = 0; i < m.nq; ++i) r.joints.push_back(m.qName(i));
+    r.lower = limits(lower);
+    r.upper = limits(upper);
+    return r;
   };
-  plan["robots"] = {
-      {"crane", robot(crane, "robots/crane.urdf", crane_path, layout.crane_X_WB, "crane_hook",
-                      layout.crane_q_lower, layout.crane_q_upper)},
-      {"mobile", robot(mobile, "robots/mobile.urdf", mobile_path, layout.mobile_X_WB,
-                       "mobile_gripper", layout.mobile_q_lower, layout.mobile_q_upper)}};
-  nlohmann::json stock = nlohmann::json::array();
+  h.robots[kCrane] = robot(crane, "robots/crane.urdf", crane_path, layout.crane_X_WB, "crane_hook",
+                           layout.crane_q_lower, layout.crane_q_upper);
+  h.robots[kMobile] = robot(mobile, "robots/mobile.urdf", mobile_path, layout.mobile_X_WB,
+                            "mobile_gripper", layout.mobile_q_lower, layout.mobile_q_upper);
+  h.site.part_scale = SiteOptions{}.part_scale;
   for (int p = 0; p < design.size(); ++p)
-    stock.push_back({{"part", design.parts[p].id}, {"X_WP", poseToJson(layout.X_WP_stock[p])}});
-  plan["site"] = {{"part_scale", part_scale}, {"stock", stock}};
-  plan["options"] = {{"test", "verify fixture"}};
-  plan["seed"] = seed;
+    h.site.stock.push_back({design.parts[p].id, plan::toRecord(layout.X_WP_stock[p])});
+  h.options = {{"test", "verify fixture"}};
+  h.seed = seed;
 
   komo::StartState start = komo::siteStartState(layout);
-  std::vector<double> t = {0.0};
-  nlohmann::json q_crane = nlohmann::json::array({vectorJson(start.q_crane)});
-  nlohmann::json q_mobile = nlohmann::json::array({vectorJson(start.q_mobile)});
-  nlohmann::json subgoals = nlohmann::json::array(), grasps = nlohmann::json::array(),
-                 placements = nlohmann::json::array();
+  plan::PlanWriter writer(plan::startPlan(h, start.q_crane, start.q_mobile));
   std::vector<int> placed;
   std::mt19937_64 rng(seed);
   komo::BoundOptions options;
@@ -112,62 +94,53 @@ inline nlohmann::json makePlan(const Design& design, const std::vector<std::stri
     const std::vector<int> active = {part};
     const komo::Scene scene = komo::makeScene(design, crane, mobile, layout, placed, active);
     const komo::Skeleton skeleton = komo::sequentialSkeleton(active);
-    const komo::BoundResult seq = komo::solveSequence(scene, skeleton, start, options, rng);
-    const komo::BoundResult full = komo::solveFull(scene, skeleton, start, options, rng, &seq);
+    const komo::BoundVerdict seq = komo::solveSequence(scene, skeleton, start, options, rng);
+    const komo::BoundVerdict full = komo::solveFull(scene, skeleton, start, options, rng, &seq);
     EXPECT_TRUE(full.feasible) << order[k] << ": " << full.reason;
     const komo::Solution& s = full.solution;
-    // Global sample index of each slice; slice 0 is the previous subgoal's last sample.
-    const int base = static_cast<int>(t.size()) - 1;
-    const double t_begin = t.back();
+    // Times of the slices; slice 0 is the previous subgoal's last sample.
+    std::vector<double> t = {writer.plan().trajectory.t.back()};
+    plan::SubgoalBlock b;
     for (int i = 1; i < s.numSlices(); ++i) {
       double dt = s.times[i] - s.times[i - 1];
-      for (int r = 0; r < komo::kNumRobots; ++r) {
-        const RobotModel& m = r == komo::kCrane ? crane : mobile;
+      for (int r = 0; r < kNumRobots; ++r) {
+        const RobotModel& m = r == kCrane ? crane : mobile;
         const Eigen::VectorXd dq = s.q[r][i] - (i == 1 ? start.q(r) : s.q[r][i - 1]);
         for (int j = 0; j < m.nq; ++j)
           dt = std::max(dt, std::abs(dq[j]) / (0.9 * m.velocity_limit[j]));
       }
       t.push_back(t.back() + dt);
-      q_crane.push_back(vectorJson(s.q[komo::kCrane][i]));
-      q_mobile.push_back(vectorJson(s.q[komo::kMobile][i]));
+      b.samples.t.push_back(t.back());
+      b.samples.q[kCrane].push_back(s.q[kCrane][i]);
+      b.samples.q[kMobile].push_back(s.q[kMobile][i]);
     }
     for (const komo::Solution::Grasp& g : s.grasps) {
       const Quat q(g.X_HP.rotation());
       const Vec3 p = g.X_HP.translation();
-      grasps.push_back({{"part", design.parts[g.part].id},
-                        {"robot", g.robot == komo::kCrane ? "crane" : "mobile"},
-                        {"t_begin", t[base + g.begin]},
-                        {"t_end", t[base + g.end]},
-                        {"p_HP", {p.x(), p.y(), p.z()}},
-                        {"q_HP", {q.w(), q.x(), q.y(), q.z()}},
-                        {"subgoal", k}});
+      b.grasps.push_back({design.parts[g.part].id,
+                          static_cast<Robot>(g.robot),
+                          t[g.begin],
+                          t[g.end],
+                          {p.x(), p.y(), p.z()},
+                          {q.w(), q.x(), q.y(), q.z()},
+                          static_cast<int>(k)});
     }
-    const double t_place = t[base + s.action_slices.back()];
-    placements.push_back({{"part", order[k]}, {"t", t_place}, {"subgoal", k}});
-    subgoals.push_back({{"index", k},
-                        {"n_h", 1},
-                        {"parts", {order[k]}},
-                        {"skeleton", komo::formatSkeleton(skeleton, design)},
-                        {"t_begin", t_begin},
-                        {"t_end", t.back()},
-                        {"bound_used", "full"}});
-    start.q_crane = s.q[komo::kCrane].back();
-    start.q_mobile = s.q[komo::kMobile].back();
+    b.placements.push_back({order[k], t[s.action_slices.back()], static_cast<int>(k)});
+    b.subgoal.index = static_cast<int>(k);
+    b.subgoal.parts = {order[k]};
+    b.subgoal.skeleton = komo::formatSkeleton(skeleton, design);
+    b.subgoal.t_begin = t.front();
+    b.subgoal.t_end = t.back();
+    writer.append(std::move(b));
+    start.q_crane = s.q[kCrane].back();
+    start.q_mobile = s.q[kMobile].back();
     placed.push_back(part);
   }
-  nlohmann::json unplaced = nlohmann::json::array();
   for (int p = 0; p < design.size(); ++p)
     if (std::find(placed.begin(), placed.end(), p) == placed.end())
-      unplaced.push_back({{"part", design.parts[p].id}, {"reason", "not planned by the test"}});
-  plan["complete"] = unplaced.empty();
-  plan["subgoals"] = subgoals;
-  plan["trajectory"] = {{"t", t}, {"crane", q_crane}, {"mobile", q_mobile}};
-  plan["grasps"] = grasps;
-  plan["placements"] = placements;
-  plan["unplaced"] = unplaced;
-  plan["planner_state"] = nlohmann::json::object();
-  plan["statistics"] = nlohmann::json::object();
-  return plan;
+      writer.status().unplaced.push_back({design.parts[p].id, "not planned by the test"});
+  writer.status().complete = writer.status().unplaced.empty();
+  return nlohmann::json::parse(writer.text());
 }
 
 /// The pavilion plan placing P364 (a ground part), then P347 (its neighbour above), cached on
@@ -179,7 +152,7 @@ inline std::string pavilionPlanFile() {
               fileText(dataDir() + "/robots/mobile.urdf"))
           .substr(8);
   const auto path =
-      std::filesystem::temp_directory_path() / ("baustelle_verify_fixture_v1_" + key + ".json");
+      std::filesystem::temp_directory_path() / ("baustelle_verify_fixture_v2_" + key + ".json");
   if (!std::filesystem::exists(path)) {
     const nlohmann::json plan = makePlan(design, {"P364", "P347"});
     const auto tmp = path.string() + ".tmp" + std::to_string(::getpid());

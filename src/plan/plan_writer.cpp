@@ -1,0 +1,222 @@
+// The writing half of plan_io.hpp: each record as JSON, the file's text, PlanWriter.
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "core/file.hpp"
+#include "plan/plan_io.hpp"
+
+namespace baustelle::plan {
+
+namespace {
+
+using nlohmann::json;
+
+json poseJson(const PoseRecord& r) { return json(std::vector<double>(r.begin(), r.end())); }
+
+json designJson(const DesignRef& d) {
+  json j = {{"name", d.name},
+            {"parts", d.parts},
+            {"hash", d.hash},
+            {"file", d.file ? json(*d.file) : json(nullptr)}};
+  if (d.origin)
+    j["origin"] = {
+        {"generator", d.origin->generator}, {"seed", d.origin->seed}, {"params", d.origin->params}};
+  else
+    j["origin"] = nullptr;
+  return j;
+}
+
+json robotJson(const RobotRecord& r) {
+  return {{"urdf", r.urdf},  {"urdf_hash", r.urdf_hash}, {"X_WB", poseJson(r.X_WB)},
+          {"tool", r.tool},  {"joints", r.joints},       {"lower", r.lower},
+          {"upper", r.upper}};
+}
+
+json siteJson(const SiteRecord& s) {
+  json stock = json::array();
+  for (const StockRecord& r : s.stock)
+    stock.push_back({{"part", r.part}, {"X_WP", poseJson(r.X_WP)}});
+  return {{"part_scale", s.part_scale}, {"stock", stock}};
+}
+
+json attemptsJson(const BoundAttempts& a) {
+  return {{"calls", a.calls},
+          {"solves", a.solves},
+          {"restarts", a.restarts},
+          {"restarted", a.restarted},
+          {"feasible", a.feasible}};
+}
+
+/// The key of a bound in a subgoal's "seconds" (P_stab's time includes the logic's).
+const char* secondsKey(BoundKind k) { return k == BoundKind::kStab ? "logic_stab" : boundName(k); }
+
+json subgoalJson(const Subgoal& s) {
+  json attempts = json::object(), seconds = json::object();
+  for (const BoundKind k : kGeometricBounds) attempts[boundName(k)] = attemptsJson(s.attemptsOf(k));
+  for (const BoundKind k : kAllBoundKinds) seconds[secondsKey(k)] = s.secondsOf(k);
+  seconds["total"] = s.total_seconds;
+  return {{"index", s.index},
+          {"n_h", s.n_h},
+          {"parts", s.parts},
+          {"skeleton", s.skeleton},
+          {"t_begin", s.t_begin},
+          {"t_end", s.t_end},
+          {"psi", s.psi},
+          {"candidates",
+           {{"skeletons", s.candidates.skeletons},
+            {"expansions", s.candidates.expansions},
+            {"evaluated", s.candidates.evaluated},
+            {"exhausted", s.candidates.exhausted}}},
+          {"bound_used", boundName(s.bound_used)},
+          {"attempts", attempts},
+          {"failed_horizons", s.failed_horizons},
+          {"seconds", seconds}};
+}
+
+json graspJson(const Grasp& g) {
+  return {{"part", g.part},       {"robot", robotName(g.robot)},
+          {"t_begin", g.t_begin}, {"t_end", g.t_end},
+          {"p_HP", g.p_HP},       {"q_HP", g.q_HP},
+          {"subgoal", g.subgoal}};
+}
+
+json placementJson(const Placement& p) {
+  return {{"part", p.part}, {"t", p.t}, {"subgoal", p.subgoal}};
+}
+
+json unplacedJson(const std::vector<Unplaced>& list) {
+  json out = json::array();
+  for (const Unplaced& u : list) out.push_back({{"part", u.part}, {"reason", u.reason}});
+  return out;
+}
+
+json stateJson(const PlannerState& s) {
+  json failures = json::array();
+  for (const FailureRecord& f : s.failures)
+    failures.push_back({{"part", f.part},
+                        {"reason", f.reason},
+                        {"failing", f.failing},
+                        {"retry_at", f.retry_at},
+                        {"tenure", f.tenure}});
+  return {{"n_h", s.n_h}, {"successes_in_row", s.successes_in_row}, {"failures", failures}};
+}
+
+json statisticsJson(const Statistics& s) {
+  return {{"parts_placed", s.parts_placed},
+          {"parts_total", s.parts_total},
+          {"subgoals", s.subgoals},
+          {"nlp_instances", s.nlp_instances},
+          {"nlp_restarted_percent", s.nlp_restarted_percent},
+          {"motion_problems", s.motion_problems},
+          {"rrt_percent", s.rrt_percent},
+          {"n_h", s.n_h},
+          {"seconds",
+           {{"logic_stab", s.logic_stab_seconds},
+            {"pose", s.pose_seconds},
+            {"seq", s.seq_seconds},
+            {"rrt_full", s.rrt_full_seconds},
+            {"total", s.total_seconds}}}};
+}
+
+std::string vectorText(const Eigen::VectorXd& q) {
+  return json(std::vector<double>(q.data(), q.data() + q.size())).dump();
+}
+
+void appendElement(std::string& chunk, const std::string& element) {
+  if (!chunk.empty()) chunk += ',';
+  chunk += element;
+}
+
+}  // namespace
+
+Plan startPlan(Header header, const Eigen::VectorXd& q_crane, const Eigen::VectorXd& q_mobile) {
+  Plan p;
+  p.header = std::move(header);
+  p.trajectory.t = {0.0};
+  p.trajectory.q[kCrane] = {q_crane};
+  p.trajectory.q[kMobile] = {q_mobile};
+  return p;
+}
+
+PlanWriter::PlanWriter(Plan plan) : plan_(std::move(plan)) {
+  const Header& h = plan_.header;
+  if (plan_.trajectory.t.empty())
+    throw std::invalid_argument("PlanWriter: the plan has no trajectory sample");
+  header_ = ",\"design\":" + designJson(h.design).dump();
+  header_ +=
+      ",\"robots\":" +
+      json{{"crane", robotJson(h.robots[kCrane])}, {"mobile", robotJson(h.robots[kMobile])}}.dump();
+  header_ += ",\"site\":" + siteJson(h.site).dump();
+  header_ += ",\"options\":" + h.options.dump();
+  header_ += ",\"seed\":" + std::to_string(h.seed);
+  for (const Subgoal& s : plan_.subgoals) appendElement(subgoals_, subgoalJson(s).dump());
+  serialise(plan_.trajectory, plan_.grasps, plan_.placements);
+}
+
+void PlanWriter::serialise(const Trajectory& samples, const std::vector<Grasp>& grasps,
+                           const std::vector<Placement>& placements) {
+  for (int i = 0; i < samples.numSamples(); ++i) {
+    appendElement(t_, json(samples.t[i]).dump());
+    appendElement(crane_, vectorText(samples.q[kCrane][i]));
+    appendElement(mobile_, vectorText(samples.q[kMobile][i]));
+  }
+  for (const Grasp& g : grasps) appendElement(grasps_, graspJson(g).dump());
+  for (const Placement& p : placements) appendElement(placements_, placementJson(p).dump());
+}
+
+void PlanWriter::append(SubgoalBlock b) {
+  const Trajectory& s = b.samples;
+  Trajectory& all = plan_.trajectory;
+  if (s.q[kCrane].size() != s.t.size() || s.q[kMobile].size() != s.t.size())
+    throw std::invalid_argument("PlanWriter::append: samples of unequal length");
+  double last = all.t.back();
+  for (const double t : s.t) {
+    if (!(t > last)) throw std::invalid_argument("PlanWriter::append: time not increasing");
+    last = t;
+  }
+  appendElement(subgoals_, subgoalJson(b.subgoal).dump());
+  serialise(s, b.grasps, b.placements);
+  all.t.insert(all.t.end(), s.t.begin(), s.t.end());
+  for (int r = 0; r < kNumRobots; ++r)
+    all.q[r].insert(all.q[r].end(), s.q[r].begin(), s.q[r].end());
+  plan_.grasps.insert(plan_.grasps.end(), b.grasps.begin(), b.grasps.end());
+  plan_.placements.insert(plan_.placements.end(), b.placements.begin(), b.placements.end());
+  plan_.subgoals.push_back(std::move(b.subgoal));
+}
+
+std::string PlanWriter::text() const {
+  const Status& s = plan_.status;
+  std::string out;
+  out.reserve(header_.size() + t_.size() + crane_.size() + mobile_.size() + subgoals_.size() +
+              grasps_.size() + placements_.size() + 65536);
+  out += fmt::format(R"({{"format":"{}","version":{},"complete":)", kFormat, kVersion);
+  out += s.complete ? "true" : "false";
+  out += header_;
+  out += ",\"subgoals\":[" + subgoals_ + "]";
+  out += ",\"trajectory\":{\"t\":[";
+  out += t_;
+  out += "],\"crane\":[";
+  out += crane_;
+  out += "],\"mobile\":[";
+  out += mobile_;
+  out += "]},\"grasps\":[";
+  out += grasps_;
+  out += "],\"placements\":[";
+  out += placements_;
+  out += "],\"unplaced\":" + unplacedJson(s.unplaced).dump();
+  out += ",\"planner_state\":" + stateJson(s.planner_state).dump();
+  out += ",\"statistics\":" + statisticsJson(s.statistics).dump();
+  out += "}\n";
+  return out;
+}
+
+void PlanWriter::write(const std::string& path) const { writeFileAtomically(path, text()); }
+
+std::string toText(const Plan& plan) { return PlanWriter(plan).text(); }
+
+json toJson(const Plan& plan) { return json::parse(toText(plan)); }
+
+void writePlanFile(const Plan& plan, const std::string& path) { PlanWriter(plan).write(path); }
+
+}  // namespace baustelle::plan

@@ -1,0 +1,88 @@
+#include "planner/candidates.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+namespace baustelle::planner {
+
+SkeletonSource::SkeletonSource(const Design& design, const logic::Domain& domain) {
+  spec_.parts = logic::indexedPartNames(design.size());
+  spec_.ground = design.groundParts();
+  for (int i = 0; i < design.size(); ++i)
+    for (const int j : design.neighbours[i])
+      if (i < j) spec_.neighbours.emplace_back(i, j);
+  task_ = logic::groundTask(domain, logic::constructionProblem(spec_));
+  index_ = logic::constructionIndex(task_, spec_);
+  action_of_.assign(static_cast<std::size_t>(task_.numActions()), komo::Action{});
+  auto file = [&](const std::vector<int>& ids, komo::ActionKind kind) {
+    for (int p = 0; p < design.size(); ++p)
+      if (ids[p] >= 0) action_of_[ids[p]] = komo::Action{kind, p};
+  };
+  file(index_.pick, komo::ActionKind::kPick);
+  file(index_.lift_up, komo::ActionKind::kLiftUp);
+  file(index_.handover, komo::ActionKind::kHandover);
+  file(index_.place, komo::ActionKind::kPlace);
+}
+
+Enumeration SkeletonSource::enumerate(std::span<const int> placed, int n_h,
+                                      std::size_t max_expansions) {
+  const logic::State root =
+      logic::constructionState(task_, index_, std::vector<int>(placed.begin(), placed.end()));
+  logic::SkeletonSearchOptions so;
+  so.n_h = n_h;
+  so.max_expansions = max_expansions;
+  so.max_open = 1;
+  const logic::SkeletonSearchResult found = logic::enumerateSkeletons(task_, root, so, workspace_);
+  Enumeration out;
+  out.skeletons = found.skeletons.size();
+  out.expansions = found.expansions;
+  out.exhausted = found.exhausted;
+  out.candidates.reserve(found.skeletons.size());
+  for (std::size_t i = 0; i < found.skeletons.size(); ++i) {
+    Candidate c;
+    c.order = static_cast<int>(i);
+    for (const int id : found.skeletons[i]) {
+      const komo::Action act = action_of_[id];
+      c.skeleton.push_back(act);
+      if (act.kind == komo::ActionKind::kPlace) c.parts.push_back(act.part);
+    }
+    out.candidates.push_back(std::move(c));
+  }
+  return out;
+}
+
+std::size_t epsilonPrefix(std::span<const Candidate> all, int min_candidates, double epsilon) {
+  const std::size_t n_min = static_cast<std::size_t>(min_candidates);
+  double best = INFINITY, second = INFINITY;
+  for (std::size_t m = 0; m < all.size(); ++m) {
+    const double v = all[m].psi;
+    if (v < best) {
+      second = best;
+      best = v;
+    } else if (v < second) {
+      second = v;
+    }
+    const std::size_t size = m + 1;
+    if (size >= n_min &&
+        second - best <= epsilon * static_cast<double>(size) / static_cast<double>(n_min))
+      return size;
+  }
+  return all.size();
+}
+
+void rankCandidates(std::vector<Candidate>& all, int n_h, int min_candidates, double epsilon,
+                    int max_candidates) {
+  const std::size_t prefix = epsilonPrefix(all, min_candidates, epsilon);
+  for (std::size_t i = 0; i < all.size(); ++i) all[i].in_prefix = i < prefix;
+  if (n_h > 1) all.resize(prefix);
+  std::stable_sort(all.begin(), all.end(), [](const Candidate& x, const Candidate& y) {
+    if (x.known_failing != y.known_failing) return !x.known_failing;
+    if (x.in_prefix != y.in_prefix) return x.in_prefix;
+    if (x.psi != y.psi) return x.psi < y.psi;
+    return x.order < y.order;
+  });
+  if (n_h > 1 && all.size() > static_cast<std::size_t>(max_candidates))
+    all.resize(static_cast<std::size_t>(max_candidates));
+}
+
+}  // namespace baustelle::planner

@@ -114,8 +114,8 @@ while (step < n) {
     const tPlace = samples[samples.length - 1].t;
     const baseFrom = base;
     for (let k = 1; k <= PHASE; ++k) { base = lerpPose(baseFrom, idle, k / PHASE); push(); } // retreat
-    grasps.push({ part: parts[i].id, robot: "crane", t_begin: tPick, t_end: tHand, p_HP: [0, 0, -0.4], q_HP: [1, 0, 0, 0] });
-    grasps.push({ part: parts[i].id, robot: "mobile", t_begin: tHand, t_end: tPlace, p_HP: [0, 0, 0], q_HP: [1, 0, 0, 0] });
+    grasps.push({ part: parts[i].id, robot: "crane", t_begin: tPick, t_end: tHand, p_HP: [0, 0, -0.4], q_HP: [1, 0, 0, 0], subgoal: sg });
+    grasps.push({ part: parts[i].id, robot: "mobile", t_begin: tHand, t_end: tPlace, p_HP: [0, 0, 0], q_HP: [1, 0, 0, 0], subgoal: sg });
     placements.push({ part: parts[i].id, t: tPlace, subgoal: sg });
     void t0;
   }
@@ -128,7 +128,12 @@ while (step < n) {
     t_begin: tBegin, t_end: samples[samples.length - 1].t, psi: -1 - (sg % 3) / 2,
     candidates: { skeletons: 3, expansions: 4, evaluated: 2, exhausted: false },
     bound_used: sg % 3 === 0 ? "rrt" : "full",
-    attempts: { pose: { solves: 2, restarts: sg % 2, feasible: 2 }, seq: { solves: 1, restarts: 0, feasible: 1 }, full: { solves: 1, restarts: 0, feasible: 1 }, rrt: { solves: sg % 3 === 0 ? 1 : 0, restarts: 0, feasible: 1 } },
+    attempts: {
+      pose: { calls: 2, solves: 2, restarts: sg % 2, restarted: sg % 2, feasible: 2 },
+      seq: { calls: 1, solves: 1, restarts: 0, restarted: 0, feasible: 1 },
+      full: { calls: 1, solves: 1, restarts: 0, restarted: 0, feasible: 1 },
+      rrt: { calls: sg % 3 === 0 ? 1 : 0, solves: sg % 3 === 0 ? 1 : 0, restarts: 0, restarted: 0, feasible: sg % 3 === 0 ? 1 : 0 },
+    },
     failed_horizons: [], seconds,
   });
   ++sg;
@@ -143,10 +148,15 @@ const solves = subgoals.reduce((a, g) => a + g.attempts.pose.solves + g.attempts
 const plan = {
   format: "baustelle-plan", version: 1, complete: true,
   design: { name: design.name, parts: n, hash: "fnv1a64:0000000000000000", file: path.resolve(designPath), origin: null },
-  robots: {}, site: { part_scale: 1, stock: parts.map((p, i) => ({ part: p.id, X_WP: stock[i] })) },
+  // A complete plan header (the report reads the plan through src/plan); the robots have no
+  // joints: this fixture's motion is in its frames file.
+  robots: Object.fromEntries(["crane", "mobile"].map((r) => [r, {
+    urdf: `robots/${r}.urdf`, urdf_hash: "fnv1a64:0000000000000000", X_WB: [0, 0, 0, 1, 0, 0, 0],
+    tool: r === "crane" ? "crane_hook" : "mobile_gripper", joints: [], lower: [], upper: [] }])),
+  site: { part_scale: 1, stock: parts.map((p, i) => ({ part: p.id, X_WP: stock[i] })) },
   options: { psi, "n-max": nMax }, seed: 1, subgoals,
-  trajectory: { t: samples.map((s) => s.t), crane: [], mobile: [] },
-  grasps, placements, unplaced: [], planner_state: { n_h: 1, successes_in_row: 0 },
+  trajectory: { t: samples.map((s) => s.t), crane: samples.map(() => []), mobile: samples.map(() => []) },
+  grasps, placements, unplaced: [], planner_state: { n_h: 1, successes_in_row: 0, failures: [] },
   statistics: {
     parts_placed: n, parts_total: n, subgoals: subgoals.length,
     nlp_instances: solves, nlp_restarted_percent: (100 * restarts) / solves,

@@ -74,13 +74,6 @@ std::string worstViolations(KomoProblem& problem, const Eigen::VectorXd& x, doub
   return out;
 }
 
-RecheckOptions recheckOptions(const BoundOptions& options) {
-  RecheckOptions r = options.recheck_options;
-  r.lift_margin = options.komo.lift_margin;
-  r.handover_margin = options.komo.handover_margin;
-  return r;
-}
-
 // One solve plus the re-check; fills the result's solution, numbers and (on failure) reason.
 bool solveOnce(KomoProblem& problem, const Eigen::VectorXd& x, const BoundOptions& options,
                double budget, AugmentedLagrangianSolver& al, BoundVerdict& out) {
@@ -139,6 +132,13 @@ BoundVerdict solveWithRestarts(ProblemKind kind, const Scene& scene, const Skele
 }
 
 }  // namespace
+
+RecheckOptions recheckOptions(const BoundOptions& options) {
+  RecheckOptions r = options.recheck_options;
+  r.lift_margin = options.komo.lift_margin;
+  r.handover_margin = options.komo.handover_margin;
+  return r;
+}
 
 BoundVerdict solvePose(const Scene& scene, const Skeleton& skeleton, const StartState& start,
                        const BoundOptions& options, std::mt19937_64& rng) {
@@ -199,39 +199,45 @@ BoundVerdict solveFullFrom(const Scene& scene, const Skeleton& skeleton, const S
   return out;
 }
 
-BoundBudget PoseBound::defaultBudget() const {
-  return {.max_restarts = options_.max_restarts, .t_max = options_.t_max_pose};
+BoundBudget komoBudget(BoundKind kind, const BoundOptions& o) {
+  switch (kind) {
+    case BoundKind::kPose:
+      return {.max_restarts = o.max_restarts, .t_max = o.t_max_pose};
+    case BoundKind::kSeq:
+      return {.max_restarts = o.max_restarts, .t_max = o.t_max_seq};
+    case BoundKind::kFull:
+      return {.t_max = o.t_max_full};
+    case BoundKind::kStab:
+    case BoundKind::kRrt:
+      break;
+  }
+  throw std::invalid_argument(fmt::format("komo: {} is not a KOMO bound", boundTitle(kind)));
 }
 
-BoundVerdict PoseBound::solve(const BoundQuery& q, const BoundBudget& budget,
+KomoBound::KomoBound(BoundKind kind, BoundOptions options)
+    : kind_(kind), options_(std::move(options)) {
+  komoBudget(kind_, options_);  // validates kind
+}
+
+BoundVerdict KomoBound::solve(const BoundQuery& q, const BoundBudget& budget,
                               std::mt19937_64& rng) {
   BoundOptions o = options_;
-  o.max_restarts = budget.max_restarts;
-  o.t_max_pose = budget.t_max;
-  return solvePose(*q.scene, *q.skeleton, *q.start, o, rng);
-}
-
-BoundBudget SequenceBound::defaultBudget() const {
-  return {.max_restarts = options_.max_restarts, .t_max = options_.t_max_seq};
-}
-
-BoundVerdict SequenceBound::solve(const BoundQuery& q, const BoundBudget& budget,
-                                  std::mt19937_64& rng) {
-  BoundOptions o = options_;
-  o.max_restarts = budget.max_restarts;
-  o.t_max_seq = budget.t_max;
-  return solveSequence(*q.scene, *q.skeleton, *q.start, o, rng);
-}
-
-BoundBudget FullBound::defaultBudget() const { return {.t_max = options_.t_max_full}; }
-
-BoundVerdict FullBound::solve(const BoundQuery& q, const BoundBudget& budget,
-                              std::mt19937_64& rng) {
-  BoundOptions o = options_;
-  o.t_max_full = budget.t_max;
-  const BoundVerdict* seq =
-      q.previous != nullptr && q.previous->kind == BoundKind::kSeq ? q.previous : nullptr;
-  return solveFull(*q.scene, *q.skeleton, *q.start, o, rng, seq);
+  switch (kind_) {
+    case BoundKind::kPose:
+      o.max_restarts = budget.max_restarts;
+      o.t_max_pose = budget.t_max;
+      return solvePose(*q.scene, *q.skeleton, *q.start, o, rng);
+    case BoundKind::kSeq:
+      o.max_restarts = budget.max_restarts;
+      o.t_max_seq = budget.t_max;
+      return solveSequence(*q.scene, *q.skeleton, *q.start, o, rng);
+    default: {
+      o.t_max_full = budget.t_max;
+      const BoundVerdict* seq =
+          q.previous != nullptr && q.previous->kind == BoundKind::kSeq ? q.previous : nullptr;
+      return solveFull(*q.scene, *q.skeleton, *q.start, o, rng, seq);
+    }
+  }
 }
 
 }  // namespace baustelle::komo

@@ -1,8 +1,8 @@
 #pragma once
 // The KOMO bounds of DESIGN.md 4: solver functions (skeleton + scene (world state) + start +
 // options + RNG -> BoundVerdict, with the verdict, cost, constraint violation, time, restarts,
-// solves, the solution and its independent re-check) and, over them, PoseBound, SequenceBound
-// and FullBound, the hierarchy's komo::Bound implementations (komo/bound.hpp).
+// solves, the solution and its independent re-check) and, over them, KomoBound, the hierarchy's
+// komo::Bound for each of them (komo/bound.hpp).
 //
 //   P_pose  solvePose      per place action one slice: the mobile robot holds the part exactly at
 //                          its target (fitPose, touch), collision-free against what is placed
@@ -86,47 +86,28 @@ BoundVerdict solveFull(const Scene& scene, const Skeleton& skeleton, const Start
 BoundVerdict solveFullFrom(const Scene& scene, const Skeleton& skeleton, const StartState& start,
                            const BoundOptions& options, const Solution& init);
 
-/// P_pose as a komo::Bound: budget.max_restarts and budget.t_max replace the options'
-/// max_restarts and t_max_pose.
-class PoseBound final : public Bound {
+/// The parameters of a bound's options that its budget replaces, and what they are by default:
+/// P_pose and P_seq: max_restarts and t_max_pose / t_max_seq; P_full: t_max_full.
+BoundBudget komoBudget(BoundKind kind, const BoundOptions& options);
+
+/// P_pose, P_seq or P_full as a komo::Bound (komo/bound.hpp). P_full starts from
+/// query.previous when that is a P_seq verdict of the same skeleton, else it solves P_seq
+/// itself (as solveFull does).
+class KomoBound final : public Bound {
  public:
-  explicit PoseBound(BoundOptions options) : options_(std::move(options)) {}
-  BoundKind kind() const override { return BoundKind::kPose; }
-  BoundBudget defaultBudget() const override;
+  /// kind: kPose, kSeq or kFull (std::invalid_argument otherwise).
+  KomoBound(BoundKind kind, BoundOptions options);
+  BoundKind kind() const override { return kind_; }
+  BoundBudget defaultBudget() const override { return komoBudget(kind_, options_); }
   BoundVerdict solve(const BoundQuery& query, const BoundBudget& budget,
                      std::mt19937_64& rng) override;
 
  private:
+  BoundKind kind_;
   BoundOptions options_;
 };
 
-/// P_seq as a komo::Bound: budget.max_restarts and budget.t_max replace the options'
-/// max_restarts and t_max_seq.
-class SequenceBound final : public Bound {
- public:
-  explicit SequenceBound(BoundOptions options) : options_(std::move(options)) {}
-  BoundKind kind() const override { return BoundKind::kSeq; }
-  BoundBudget defaultBudget() const override;
-  BoundVerdict solve(const BoundQuery& query, const BoundBudget& budget,
-                     std::mt19937_64& rng) override;
-
- private:
-  BoundOptions options_;
-};
-
-/// P_full as a komo::Bound, initialised from query.previous (a P_seq verdict of the same
-/// skeleton; without one it solves P_seq itself, as solveFull does): budget.t_max replaces the
-/// options' t_max_full.
-class FullBound final : public Bound {
- public:
-  explicit FullBound(BoundOptions options) : options_(std::move(options)) {}
-  BoundKind kind() const override { return BoundKind::kFull; }
-  BoundBudget defaultBudget() const override;
-  BoundVerdict solve(const BoundQuery& query, const BoundBudget& budget,
-                     std::mt19937_64& rng) override;
-
- private:
-  BoundOptions options_;
-};
+/// The re-check's options of a bound's: its tolerances, with komo's lift and handover margins.
+RecheckOptions recheckOptions(const BoundOptions& options);
 
 }  // namespace baustelle::komo

@@ -433,13 +433,6 @@ bool resample(PhaseContext& ctx, const std::vector<Eigen::VectorXd>& path, int n
   return true;
 }
 
-komo::RecheckOptions recheckOptions(const komo::BoundOptions& options) {
-  komo::RecheckOptions r = options.recheck_options;
-  r.lift_margin = options.komo.lift_margin;
-  r.handover_margin = options.komo.handover_margin;
-  return r;
-}
-
 /// solveRrt's work; its result's details are filled by solveRrt.
 komo::BoundVerdict planAndSmooth(const komo::Scene& scene, const komo::Skeleton& skeleton,
                                  const komo::StartState& start, const komo::BoundOptions& options,
@@ -537,7 +530,7 @@ komo::BoundVerdict planAndSmooth(const komo::Scene& scene, const komo::Skeleton&
     }
   }
 
-  const komo::RecheckOptions check = recheckOptions(options);
+  const komo::RecheckOptions check = komo::recheckOptions(options);
   {
     const Stopwatch c;
     bound.recheck = komo::recheckSolution(scene, path, check);

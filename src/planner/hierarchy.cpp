@@ -19,9 +19,12 @@ komo::BoundVerdict StabBound::solve(const komo::BoundQuery& q, const komo::Bound
 Hierarchy defaultHierarchy(const PlannerOptions& options, const StabilityModel& stability) {
   Hierarchy h;
   h.push_back({StageRole::kRank, std::make_unique<StabBound>(stability, options.psi)});
-  h.push_back({StageRole::kNecessary, std::make_unique<komo::PoseBound>(options.bound)});
-  h.push_back({StageRole::kNecessary, std::make_unique<komo::SequenceBound>(options.bound)});
-  h.push_back({StageRole::kSufficient, std::make_unique<komo::FullBound>(options.bound)});
+  h.push_back(
+      {StageRole::kNecessary, std::make_unique<komo::KomoBound>(BoundKind::kPose, options.bound)});
+  h.push_back(
+      {StageRole::kNecessary, std::make_unique<komo::KomoBound>(BoundKind::kSeq, options.bound)});
+  h.push_back(
+      {StageRole::kSufficient, std::make_unique<komo::KomoBound>(BoundKind::kFull, options.bound)});
   if (options.use_rrt)
     h.push_back(
         {StageRole::kSufficient, std::make_unique<motion::RrtBound>(options.bound, options.rrt)});

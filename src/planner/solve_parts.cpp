@@ -52,22 +52,10 @@ SolveReport solveParts(const Design& design, const RobotModel& crane, const Robo
   const komo::StartState start = komo::siteStartState(layout);
   std::mt19937_64 rng(seed);
 
-  std::unique_ptr<komo::Bound> target;
-  switch (bound) {
-    case BoundKind::kPose:
-      target = std::make_unique<komo::PoseBound>(options.bound);
-      break;
-    case BoundKind::kSeq:
-    case BoundKind::kStab:
-      target = std::make_unique<komo::SequenceBound>(options.bound);
-      break;
-    case BoundKind::kFull:
-      target = std::make_unique<komo::FullBound>(options.bound);
-      break;
-    case BoundKind::kRrt:
-      target = std::make_unique<motion::RrtBound>(options.bound, options.rrt);
-      break;
-  }
+  const std::unique_ptr<komo::Bound> target =
+      bound == BoundKind::kRrt ? std::unique_ptr<komo::Bound>(
+                                     std::make_unique<motion::RrtBound>(options.bound, options.rrt))
+                               : std::make_unique<komo::KomoBound>(bound, options.bound);
   komo::BoundQuery query;
   query.scene = &scene;
   query.skeleton = &skeleton;
@@ -80,7 +68,7 @@ SolveReport solveParts(const Design& design, const RobotModel& crane, const Robo
   report.skeleton = komo::formatSkeleton(skeleton, design);
   komo::BoundVerdict seq;
   if (bound == BoundKind::kFull || bound == BoundKind::kRrt) {
-    komo::SequenceBound p_seq(options.bound);
+    komo::KomoBound p_seq(BoundKind::kSeq, options.bound);
     seq = p_seq.solve(query, p_seq.defaultBudget(), rng);
     query.previous = &seq;
   }

@@ -298,7 +298,7 @@ TEST(RetryBudget, GrowsRestartsAndIterationsWithTheirSafetyNets) {
   EXPECT_EQ(r.max_iterations, 8000);
   EXPECT_DOUBLE_EQ(r.t_max, 40.0);
   // P_full is not scaled.
-  const komo::FullBound full(komo::BoundOptions{});
+  const komo::KomoBound full(BoundKind::kFull, komo::BoundOptions{});
   EXPECT_DOUBLE_EQ(retryBudget(full, true, o).t_max, full.defaultBudget().t_max);
 }
 

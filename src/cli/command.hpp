@@ -18,7 +18,7 @@ enum ExitCode : int {
   kOk = 0,        ///< success
   kNo = 1,        ///< a check answered "no": does not stand, does not verify, not all placed
   kBadInput = 2,  ///< bad input or usage; the message names file, place and problem
-  kInternal = 3,  ///< a bug in Baustelle (please report)
+  kInternal = 3,  ///< a bug in Baustelle (please report); no input may cause it
 };
 
 /// Runs body and maps exceptions to exit codes with a one-line message on stderr.
@@ -37,9 +37,11 @@ GeneratorParams parseParams(const std::string& generator, const std::vector<std:
 
 /// Path of a shipped data file (data/...): $BAUSTELLE_DATA/relative if set, else the source tree.
 std::string dataPath(const std::string& relative);
-/// The JSON document in the file at path (InputError naming the file and the byte when it is not
-/// valid JSON).
-nlohmann::json readJsonFile(const std::string& path);
+/// The data directory itself (dataPath("") without its trailing slash).
+std::string dataDir();
+/// The JSON document in the regular file at path, of at most max_bytes (core/json.hpp
+/// parseJsonDocument: InputError naming the file, the place and the problem).
+nlohmann::json readJsonFile(const std::string& path, std::size_t max_bytes);
 
 /// Writes doc to path atomically (a temporary file beside it, then rename).
 void writeJsonAtomically(const nlohmann::json& doc, const std::string& path);

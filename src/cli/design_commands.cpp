@@ -7,7 +7,9 @@
 
 #include <fstream>
 #include "cli/command.hpp"
+#include "cli/number_option.hpp"
 #include "core/error.hpp"
+#include "core/text.hpp"
 #include "plan/plan_io.hpp"
 
 #include "design/generate.hpp"
@@ -27,15 +29,11 @@ GeneratorParams parseParams(const std::string& generator, const std::vector<std:
     }
     const std::string name = item.substr(0, eq);
     const std::string text = item.substr(eq + 1);
-    try {
-      size_t used = 0;
-      const double value = std::stod(text, &used);
-      if (used != text.size()) throw std::invalid_argument(text);
-      params[name] = value;
-    } catch (const std::exception&) {
-      throw InputError("<generator:" + generator + ">", "--param " + item,
-                       fmt::format("'{}' is not a number", text));
-    }
+    std::string problem;
+    const std::optional<double> value = parseNumber(text, Interval::finite(), problem);
+    if (!value)
+      throw InputError("<generator:" + generator + ">", "--param " + abbreviated(item), problem);
+    params[name] = *value;
   }
   return params;
 }
@@ -117,8 +115,7 @@ void addDesignCommands(CLI::App& app, int* exit_code) {
     auto json = std::make_shared<bool>(false);
     cmd->add_option("name", *name, "generator: buga, wall, arch, dome, tower")->required();
     cmd->add_option("--param", *params, "generator parameter NAME=VALUE (repeatable)");
-    cmd->add_option("--seed", *seed, "random seed (written into the design's name)")
-        ->capture_default_str();
+    addInteger(cmd, "--seed", *seed, "random seed (written into the design's name)");
     cmd->add_option("--out", *out, "write the design as baustelle-design JSON to this file");
     cmd->add_flag("--json", *json, "print the statistics as JSON");
     cmd->footer([] { return generatorHelp(); });

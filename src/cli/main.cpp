@@ -10,6 +10,8 @@
 #include "cli/command.hpp"
 #include "core/error.hpp"
 #include "core/file.hpp"
+#include "core/json.hpp"
+#include "core/text.hpp"
 
 namespace baustelle::cli {
 
@@ -28,13 +30,8 @@ int runGuarded(const std::function<int()>& body) {
   }
 }
 
-nlohmann::json readJsonFile(const std::string& path) {
-  const std::string text = readTextFile(path);
-  try {
-    return nlohmann::json::parse(text);
-  } catch (const nlohmann::json::parse_error& e) {
-    throw InputError(path, fmt::format("byte {}", e.byte), "not valid JSON");
-  }
+nlohmann::json readJsonFile(const std::string& path, std::size_t max_bytes) {
+  return parseJsonDocument(readTextFile(path, max_bytes), path);
 }
 
 }  // namespace baustelle::cli
@@ -45,6 +42,10 @@ int main(int argc, char** argv) {
       "Baustelle: plans how robots build a building.\n"
       "Exit codes: 0 ok, 1 a check answered no, 2 bad input or usage, 3 internal error."};
   app.set_version_flag("--version", "baustelle 0.1.0");
+  // Usage errors as every other error: one line, exit code 2 (subcommands inherit it).
+  app.failure_message([](const CLI::App*, const CLI::Error& e) {
+    return fmt::format("error: {} (see --help)\n", e.what());
+  });
   int verbosity = 0;
   bool quiet = false;
   app.add_flag("-v,--verbose", verbosity, "more output (repeat for debug)");
@@ -68,6 +69,14 @@ int main(int argc, char** argv) {
                       : verbosity == 1 ? spdlog::level::info
                                        : spdlog::level::warn);
   });
+  // Every argument may end up in a JSON output (paths in plans and reports, ids): refuse bytes
+  // that JSON cannot hold before anything runs.
+  for (int i = 1; i < argc; ++i) {
+    if (const auto bad = baustelle::firstInvalidUtf8(argv[i])) {
+      std::fprintf(stderr, "error: argument %d: byte %zu is not UTF-8 text\n", i, *bad + 1);
+      return kBadInput;
+    }
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

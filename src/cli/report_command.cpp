@@ -11,8 +11,10 @@
 #include <sstream>
 
 #include "cli/command.hpp"
+#include "cli/number_option.hpp"
 #include "core/error.hpp"
 #include "core/file.hpp"
+#include "core/limits.hpp"
 #include "design/generate.hpp"
 #include "design/io.hpp"
 #include "plan/plan_design.hpp"
@@ -61,9 +63,8 @@ void addReportCommand(CLI::App& app, int* exit_code) {
                   "frames export of the first plan (baustelle export --frames) to show instead "
                   "of replaying the plan with the robot models");
   cmd->add_option("--design", *design, "design file of the plans (default: from each plan)");
-  cmd->add_option("--stride", *stride, "keep every k-th trajectory sample in the 3-D view")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+  addInteger(cmd, "--stride", *stride, "keep every k-th trajectory sample in the 3-D view", 1,
+             1'000'000'000);
   cmd->add_option("--title", *title, "page title (default: from the design and the runs)");
   cmd->add_flag("--stability", *stability,
                 "check rigid-block equilibrium after every placement of the first plan (shown "
@@ -89,7 +90,7 @@ void addReportCommand(CLI::App& app, int* exit_code) {
           designs.push_back(
               std::make_unique<Design>(plan::loadPlanDesign(plan.header, path, *design, false)));
           if (k == 0) {
-            nlohmann::json doc = readJsonFile(*frames);
+            nlohmann::json doc = readJsonFile(*frames, limits::kFramesBytes);
             // Frames name their design; refuse another design's frames (parts would not match).
             if (doc.is_object() && doc.contains("design") && doc["design"].is_string() &&
                 doc["design"].get<std::string>() != designs[0]->name)

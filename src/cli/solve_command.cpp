@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "cli/command.hpp"
+#include "cli/number_option.hpp"
 #include "core/error.hpp"
 #include "core/file.hpp"
 #include "design/io.hpp"
@@ -21,6 +22,12 @@ namespace baustelle::cli {
 std::string dataPath(const std::string& relative) {
   if (const char* dir = std::getenv("BAUSTELLE_DATA")) return std::string(dir) + "/" + relative;
   return fmt::format("{}/{}", BAUSTELLE_DATA_DIR, relative);
+}
+
+std::string dataDir() {
+  std::string dir = dataPath("");
+  if (!dir.empty() && dir.back() == '/') dir.pop_back();
+  return dir;
 }
 
 void writeJsonAtomically(const nlohmann::json& doc, const std::string& path) {
@@ -42,6 +49,8 @@ std::vector<std::string> splitIds(const std::string& text) {
 }  // namespace
 
 void addSolveCommand(CLI::App& app, int* exit_code) {
+  // Wall-clock budgets: safety nets, at most a day.
+  const Interval kSeconds = Interval::aboveUpTo(0, 86400);
   auto* cmd = app.add_subcommand(
       "solve",
       "solve one geometric bound for the skeleton (pick, liftUp, handover, place) of given parts.\n"
@@ -63,30 +72,23 @@ void addSolveCommand(CLI::App& app, int* exit_code) {
                   "pose | seq | full | rrt (P_seq, then RRT-Connect per phase and a P_full "
                   "smoothing)")
       ->capture_default_str();
-  cmd->add_option("--seed", a->seed, "seed of the stochastic restarts")->capture_default_str();
+  addInteger(cmd, "--seed", a->seed, "seed of the stochastic restarts");
   cmd->add_option("--out", a->out,
                   "write the report and solution (JSON, baustelle-solve version 1)");
-  cmd->add_option("--part-scale", a->options.site.part_scale,
-                  "scale of the parts about their centroid")
-      ->capture_default_str()
-      ->check(CLI::Range(0.1, 1.0));
-  cmd->add_option("--t-max-pose", a->options.bound.t_max_pose, "s: budget of P_pose with restarts")
-      ->capture_default_str();
-  cmd->add_option("--t-max-seq", a->options.bound.t_max_seq, "s: budget of P_seq with restarts")
-      ->capture_default_str();
-  cmd->add_option("--t-max-full", a->options.bound.t_max_full, "s: budget of P_full")
-      ->capture_default_str();
+  addNumber(cmd, "--part-scale", a->options.site.part_scale,
+            "scale of the parts about their centroid", Interval::closed(0.1, 1.0));
+  addNumber(cmd, "--t-max-pose", a->options.bound.t_max_pose, "s: budget of P_pose with restarts",
+            kSeconds);
+  addNumber(cmd, "--t-max-seq", a->options.bound.t_max_seq, "s: budget of P_seq with restarts",
+            kSeconds);
+  addNumber(cmd, "--t-max-full", a->options.bound.t_max_full, "s: budget of P_full", kSeconds);
   cmd->add_flag("!--no-restarts", a->options.bound.restarts, "disable stochastic restarts");
-  cmd->add_option("--rrt-resolution", a->options.rrt.resolution,
-                  "m: rrt: tool and held-part travel between checked states")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--rrt-iterations", a->options.rrt.max_iterations,
-                  "rrt: RRT-Connect iterations per phase (the reproducible budget)")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--t-max-rrt", a->options.rrt.t_max, "s: rrt: time limit per phase (safety net)")
-      ->capture_default_str();
+  addNumber(cmd, "--rrt-resolution", a->options.rrt.resolution,
+            "m: rrt: tool and held-part travel between checked states", Interval::closed(1e-4, 1));
+  addInteger(cmd, "--rrt-iterations", a->options.rrt.max_iterations,
+             "rrt: RRT-Connect iterations per phase (the reproducible budget)", 1, 10'000'000);
+  addNumber(cmd, "--t-max-rrt", a->options.rrt.t_max, "s: rrt: time limit per phase (safety net)",
+            kSeconds);
   cmd->add_flag("!--no-smooth", a->options.rrt.smooth,
                 "rrt: return the shortcut path, no P_full smoothing");
   cmd->add_option("--crane-urdf", a->crane_urdf, "crane model")->capture_default_str();

@@ -7,7 +7,11 @@
 #include <sstream>
 
 #include "cli/command.hpp"
+#include "cli/number_option.hpp"
 #include "core/error.hpp"
+#include "core/file.hpp"
+#include "core/json.hpp"
+#include "core/limits.hpp"
 #include "design/io.hpp"
 #include "stability/report.hpp"
 
@@ -41,19 +45,10 @@ std::vector<int> partIndices(const Design& design, const std::string& text, cons
 
 // An order file: a JSON array of ids, a JSON object with "order", or plain text ids.
 std::vector<int> readOrder(const Design& design, const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "cannot read the file");
-  std::stringstream buffer;
-  buffer << in.rdbuf();
-  const std::string text = buffer.str();
+  const std::string text = readTextFile(path, limits::kOrderBytes);
   const auto first = text.find_first_not_of(" \t\r\n");
   if (first != std::string::npos && (text[first] == '[' || text[first] == '{')) {
-    nlohmann::json doc;
-    try {
-      doc = nlohmann::json::parse(text);
-    } catch (const nlohmann::json::parse_error& e) {
-      throw InputError(path, fmt::format("byte {}", e.byte), "not valid JSON");
-    }
+    const nlohmann::json doc = parseJsonDocument(text, path);
     const nlohmann::json& ids = doc.is_object() ? doc.value("order", nlohmann::json()) : doc;
     if (!ids.is_array()) throw InputError(path, "/order", "expected an array of part ids");
     std::string joined;
@@ -85,21 +80,15 @@ void addStabilityCommand(CLI::App& app, int* exit_code) {
          "--order", *order,
          "check every prefix of this order (JSON array of ids, {\"order\": [...]}, or ids in text)")
       ->excludes(placed_opt);
-  cmd->add_option("--mu", options->mu, "friction coefficient")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--bolt-tension", options->bolt_tension,
-                  "N: tension capacity of every part-part interface (0: dry contact)")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--ground-bolt-tension", options->ground_bolt_tension,
-                  "N: tension capacity of every ground interface")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--lateral", options->lateral_fraction,
-                  "horizontal load as a fraction of each part's weight (safety margin)")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+  addNumber(cmd, "--mu", options->mu, "friction coefficient", Interval::closed(0, 10));
+  addNumber(cmd, "--bolt-tension", options->bolt_tension,
+            "N: tension capacity of every part-part interface (0: dry contact)",
+            Interval::closed(0, 1e9));
+  addNumber(cmd, "--ground-bolt-tension", options->ground_bolt_tension,
+            "N: tension capacity of every ground interface", Interval::closed(0, 1e9));
+  addNumber(cmd, "--lateral", options->lateral_fraction,
+            "horizontal load as a fraction of each part's weight (safety margin)",
+            Interval::closed(0, 10));
   cmd->add_flag("--json", *json,
                 "print the report as JSON (format baustelle-stability, version 1)");
   cmd->callback([=] {

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "cli/command.hpp"
+#include "cli/number_option.hpp"
 #include "core/error.hpp"
 #include "core/file.hpp"
 #include "verify/frames.hpp"
@@ -15,12 +16,6 @@
 namespace baustelle::cli {
 
 namespace {
-
-std::string dataDir() {
-  std::string dir = dataPath("");
-  if (!dir.empty() && dir.back() == '/') dir.pop_back();
-  return dir;
-}
 
 void addVerify(CLI::App& app, int* exit_code) {
   auto* cmd = app.add_subcommand(
@@ -49,43 +44,32 @@ void addVerify(CLI::App& app, int* exit_code) {
   cmd->add_flag("--require-stable", a->options.require_stable,
                 "a placement after which the structure would not stand is a violation");
   cmd->add_flag("--no-stability", a->no_stability, "skip the equilibrium report");
-  cmd->add_option("--mu", a->options.mu, "friction coefficient of the equilibrium LP")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--bolt-tension", a->options.bolt_tension,
-                  "N: tension capacity of every part-part interface in the equilibrium LP")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--ground-bolt-tension", a->options.ground_bolt_tension,
-                  "N: tension capacity of every ground interface in the equilibrium LP")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--position-tolerance", a->options.position_tolerance,
-                  "m: part poses at pick, handover and target")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--angle-tolerance", a->angle_deg, "degree: part poses, rotation")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--touch-tolerance", a->options.touch_tolerance,
-                  "m: tool-to-part distance at a grasp's ends")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--penetration-tolerance", a->options.penetration_tolerance,
-                  "m: deeper overlaps are collisions")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
-  cmd->add_option("--max-step", a->options.max_step,
-                  "m: largest motion of any point between two checked states")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--max-angle-step", a->max_angle_step_deg,
-                  "degree: largest joint rotation between two checked states")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
-  cmd->add_option("--max-messages", a->options.max_messages, "violations listed (all are counted)")
-      ->capture_default_str()
-      ->check(CLI::NonNegativeNumber);
+  // Bounds: the checks' tolerances are meaningful between them, and the collision checks'
+  // resolution (--max-step, --max-angle-step) keeps their time finite (the pavilion's plan
+  // takes seconds at the defaults, about 10x longer at the finest).
+  addNumber(cmd, "--mu", a->options.mu, "friction coefficient of the equilibrium LP",
+            Interval::closed(0, 10));
+  addNumber(cmd, "--bolt-tension", a->options.bolt_tension,
+            "N: tension capacity of every part-part interface in the equilibrium LP",
+            Interval::closed(0, 1e9));
+  addNumber(cmd, "--ground-bolt-tension", a->options.ground_bolt_tension,
+            "N: tension capacity of every ground interface in the equilibrium LP",
+            Interval::closed(0, 1e9));
+  addNumber(cmd, "--position-tolerance", a->options.position_tolerance,
+            "m: part poses at pick, handover and target", Interval::aboveUpTo(0, 1));
+  addNumber(cmd, "--angle-tolerance", a->angle_deg, "degree: part poses, rotation",
+            Interval::aboveUpTo(0, 180));
+  addNumber(cmd, "--touch-tolerance", a->options.touch_tolerance,
+            "m: tool-to-part distance at a grasp's ends", Interval::aboveUpTo(0, 1));
+  addNumber(cmd, "--penetration-tolerance", a->options.penetration_tolerance,
+            "m: deeper overlaps are collisions", Interval::closed(0, 1));
+  addNumber(cmd, "--max-step", a->options.max_step,
+            "m: largest motion of any point between two checked states", Interval::closed(1e-3, 1));
+  addNumber(cmd, "--max-angle-step", a->max_angle_step_deg,
+            "degree: largest joint rotation between two checked states",
+            Interval::closed(0.05, 10));
+  addInteger(cmd, "--max-messages", a->options.max_messages, "violations listed (all are counted)",
+             0, 1'000'000);
   cmd->add_flag("-q,--quiet", a->quiet, "print only the summary line");
   cmd->callback([=] {
     *exit_code = runGuarded([&] {
@@ -124,10 +108,8 @@ void addExport(CLI::App& app, int* exit_code) {
   cmd->add_option("--design", a->design,
                   "design file (default: the plan's design.file, else its design.origin)");
   cmd->add_option("--frames", a->frames, "output file (baustelle-frames JSON)")->required();
-  cmd->add_option("--stride", a->options.stride,
-                  "keep every K-th sample (switch samples are always kept)")
-      ->capture_default_str()
-      ->check(CLI::PositiveNumber);
+  addInteger(cmd, "--stride", a->options.stride,
+             "keep every K-th sample (switch samples are always kept)", 1, 1'000'000'000);
   cmd->add_flag("--only-moving", a->options.only_moving,
                 "null for a shape whose pose equals the previous sample's");
   cmd->callback([=] {

@@ -4,7 +4,9 @@
 #include <sys/stat.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cstdint>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -24,6 +26,21 @@ namespace fs = std::filesystem;
 
 [[noreturn]] void cannotWrite(const std::string& path, const std::string& reason) {
   throw InputError(path, "", "cannot write: " + reason);
+}
+
+/// "a character device" etc. for a file that is not regular.
+const char* fileKind(mode_t mode) {
+  if (S_ISCHR(mode)) return "a character device";
+  if (S_ISBLK(mode)) return "a block device";
+  if (S_ISFIFO(mode)) return "a FIFO";
+  if (S_ISSOCK(mode)) return "a socket";
+  return "a special file";
+}
+
+/// "16 MiB" (or bytes when not a whole number of MiB).
+std::string byteSize(std::size_t bytes) {
+  if (bytes % limits::kMiB == 0) return fmt::format("{} MiB", bytes / limits::kMiB);
+  return fmt::format("{} bytes", bytes);
 }
 
 /// ".NAME.tmp" (the prefix of every temporary file of path) and this process's own.
@@ -99,13 +116,66 @@ class FdBuffer final : public std::streambuf {
 
 }  // namespace
 
-std::string readTextFile(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw InputError(path, "", std::string("cannot read: ") + std::strerror(errno));
-  std::ostringstream text;
-  text << in.rdbuf();
-  if (in.bad()) throw InputError(path, "", "read error");
-  return text.str();
+std::string readTextFile(const std::string& path, std::size_t max_bytes) {
+  auto fail = [&](const std::string& reason) -> void {
+    throw InputError(path, "", "cannot read: " + reason);
+  };
+  if (path.empty()) fail("no file name");
+  // O_NONBLOCK: opening a FIFO that has no writer returns at once (and is then refused).
+  const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NONBLOCK | O_NOCTTY);
+  if (fd < 0) fail(std::strerror(errno));
+  struct Closer {
+    int fd;
+    ~Closer() { ::close(fd); }
+  } closer{fd};
+  struct stat st {};
+  if (::fstat(fd, &st) != 0) fail(std::strerror(errno));
+  if (S_ISDIR(st.st_mode)) fail("it is a directory");
+  if (!S_ISREG(st.st_mode))
+    fail(fmt::format("not a regular file (it is {})", fileKind(st.st_mode)));
+  if (static_cast<std::uintmax_t>(st.st_size) > max_bytes)
+    fail(fmt::format("{} bytes, more than the limit of {} for this kind of file",
+                     static_cast<std::uintmax_t>(st.st_size), byteSize(max_bytes)));
+  std::string text;
+  text.resize(static_cast<std::size_t>(st.st_size));
+  std::size_t used = 0;
+  // The file may grow while it is read (a plan being written is replaced by a rename, never
+  // appended to, but other files may be): read until the end, refusing more than max_bytes.
+  for (;;) {
+    if (used == text.size()) {
+      if (text.size() > max_bytes) fail(fmt::format("more than {}", byteSize(max_bytes)));
+      text.resize(std::max<std::size_t>(text.size() * 2, 4096));
+    }
+    const ssize_t got = ::read(fd, text.data() + used, text.size() - used);
+    if (got < 0) {
+      if (errno == EINTR) continue;
+      fail(std::strerror(errno));
+    }
+    if (got == 0) break;
+    used += static_cast<std::size_t>(got);
+  }
+  if (used > max_bytes) fail(fmt::format("more than {}", byteSize(max_bytes)));
+  text.resize(used);
+  return text;
+}
+
+std::optional<std::string> pathBelow(const std::string& relative) {
+  const fs::path p = fs::path(relative).lexically_normal();
+  if (relative.empty() || p.empty() || p.is_absolute() || p.has_root_name() || p == ".")
+    return std::nullopt;
+  if (*p.begin() == "..") return std::nullopt;
+  return p.string();
+}
+
+bool isInsideFolder(const std::string& path, const std::string& folder) {
+  std::error_code ec;
+  const fs::path cwd = fs::current_path(ec);
+  if (ec) return false;
+  const fs::path p = (cwd / path).lexically_normal();
+  fs::path f = (cwd / (folder.empty() ? "." : folder)).lexically_normal();
+  if (f.has_filename() == false && f != f.root_path()) f = f.parent_path();  // "dir/" -> "dir"
+  const fs::path rel = p.lexically_relative(f);
+  return !rel.empty() && *rel.begin() != "..";
 }
 
 void writeFileAtomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
@@ -113,6 +183,9 @@ void writeFileAtomically(const std::string& path, const std::function<void(std::
   std::error_code ec;
   if (path.empty()) cannotWrite(path, "no file name");
   if (fs::is_directory(target, ec)) cannotWrite(path, "it is a directory");
+  // The rename would replace a device or a FIFO (/dev/null) by a regular file.
+  if (struct stat st{}; ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
+    cannotWrite(path, fmt::format("not a regular file (it is {})", fileKind(st.st_mode)));
   removeStaleTemps(target);
   const fs::path temp = (target.has_parent_path() ? target.parent_path() : fs::path(".")) /
                         fmt::format("{}{}", tempPrefix(target), ::getpid());

@@ -12,6 +12,7 @@
 #include <utility>
 
 #include "core/error.hpp"
+#include "core/limits.hpp"
 #include "geometry/distance.hpp"
 #include "geometry/shape.hpp"
 
@@ -401,6 +402,16 @@ void finalizeDesign(Design& design, const DesignOptions& options) {
       throw DesignError(
           file, where + "/pose",
           fmt::format("part \"{}\": the pose is not a finite rigid transform", part.id));
+    }
+    // Bounded coordinates: beyond them the equilibrium LP and the distance queries lose every
+    // digit of a millimetre (a part scaled by 1e100 made the statics Laplacian singular).
+    for (int v = 0; v < static_cast<int>(part.geometry.vertices.size()); ++v) {
+      const Vec3 p_W = part.X_WP * part.geometry.vertices[v];
+      if (!(p_W.cwiseAbs().maxCoeff() <= limits::kMaxLength))
+        throw DesignError(file, fmt::format("{}/vertices/{}", where, v),
+                          fmt::format("part \"{}\": vertex {} is at ({:g}, {:g}, {:g}), more than "
+                                      "{:g} m from the origin in x, y or z",
+                                      part.id, v, p_W.x(), p_W.y(), p_W.z(), limits::kMaxLength));
     }
     if (!std::isfinite(part.mass) || part.mass <= 0) {
       throw DesignError(file, where + "/mass",

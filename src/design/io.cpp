@@ -2,6 +2,7 @@
 // OBJ and COMPAS loaders.
 #include "design/io.hpp"
 #include "core/file.hpp"
+#include "core/limits.hpp"
 
 #include <fmt/format.h>
 #include <unistd.h>
@@ -134,7 +135,7 @@ Design parseDesign(std::string_view text, const std::string& file, const LoadOpt
 }
 
 Design loadDesign(const std::filesystem::path& path, const LoadOptions& options) {
-  const std::string text = readTextFile(path.string());
+  const std::string text = readTextFile(path.string(), limits::kDesignBytes);
   LoadOptions opts = options;
   if (opts.format == DesignFormat::kAuto) {
     const std::string ext = lowerExtension(path);

@@ -9,127 +9,14 @@
 #include <unordered_map>
 
 #include "core/error.hpp"
+#include "core/json.hpp"
+#include "core/text.hpp"
 #include "design/finalize.hpp"
 #include "design/io_detail.hpp"
 
 namespace baustelle::io_detail {
 
 namespace {
-
-// Builds the DOM like nlohmann's own parser but knows the JSON path of the value being read, so
-// a number overflow or a duplicate key can be reported where it is.
-class PathTrackingBuilder {
- public:
-  PathTrackingBuilder(std::string_view text, const std::string& file) : text_(text), file_(file) {}
-
-  Json root;
-
-  bool null() { return add(Json(nullptr)); }
-  bool boolean(bool b) { return add(Json(b)); }
-  bool number_integer(Json::number_integer_t v) { return add(Json(v)); }
-  bool number_unsigned(Json::number_unsigned_t v) { return add(Json(v)); }
-  bool number_float(Json::number_float_t v, const Json::string_t&) { return add(Json(v)); }
-  bool string(Json::string_t& s) { return add(Json(std::move(s))); }
-  bool binary(Json::binary_t&) { return add(Json(nullptr)); }
-  bool start_object(std::size_t) { return open(Json::object(), false); }
-  bool start_array(std::size_t) { return open(Json::array(), true); }
-  bool end_object() { return close(); }
-  bool end_array() { return close(); }
-  bool key(Json::string_t& k) {
-    Frame& top = stack_.back();
-    if (top.value->contains(k)) {
-      throw InputError(file_, containerPath() + "/" + pointerEscape(k),
-                       fmt::format("duplicate key \"{}\"", k));
-    }
-    top.key = k;
-    return true;
-  }
-  bool parse_error(std::size_t position, const std::string& last_token,
-                   const nlohmann::detail::exception& ex) {
-    const size_t at = std::min(position, text_.size());
-    if (ex.id == 406) {  // out_of_range: number overflow
-      throw InputError(file_, path(),
-                       fmt::format("number {} is not a finite double (at {})", last_token,
-                                   lineColumn(text_, at > 0 ? at - 1 : 0)));
-    }
-    std::string what = ex.what();
-    // Drop "[json.exception.parse_error.101] parse error at line 1, column 2: ".
-    if (const size_t bracket = what.find("] "); bracket != std::string::npos) {
-      what = what.substr(bracket + 2);
-    }
-    if (what.rfind("parse error", 0) == 0) {
-      if (const size_t colon = what.find(": "); colon != std::string::npos) {
-        what = what.substr(colon + 2);
-      }
-    }
-    const bool at_end = position >= text_.size();
-    throw InputError(
-        file_, lineColumn(text_, at > 0 ? at - 1 : 0),
-        "invalid JSON: " + what + (at_end ? " (the file ends early: truncated?)" : ""));
-  }
-
- private:
-  struct Frame {
-    Json* value;
-    bool array;
-    size_t count = 0;   // elements so far (arrays)
-    std::string key;    // last key (objects)
-    std::string child;  // path component of the open child container
-  };
-
-  std::string component(const Frame& f) const {
-    return f.array ? std::to_string(f.count) : pointerEscape(f.key);
-  }
-  // Path of the innermost open container.
-  std::string containerPath() const {
-    std::string p;
-    for (size_t i = 0; i + 1 < stack_.size(); ++i) p.append("/").append(stack_[i].child);
-    return p;
-  }
-  // Path of the value being read.
-  std::string path() const {
-    std::string p;
-    // Appending piecewise: GCC 12 -O3 warns (-Wrestrict, a false positive) on "/" + string.
-    for (size_t i = 0; i + 1 < stack_.size(); ++i) p.append("/").append(stack_[i].child);
-    if (!stack_.empty()) p.append("/").append(component(stack_.back()));
-    return p;
-  }
-  // Inserts v into the open container (or makes it the root); returns where it went.
-  Json* insert(Json v) {
-    if (stack_.empty()) {
-      root = std::move(v);
-      return &root;
-    }
-    Frame& top = stack_.back();
-    if (top.array) {
-      top.value->push_back(std::move(v));
-      ++top.count;
-      return &top.value->back();
-    }
-    Json& slot = (*top.value)[top.key];
-    slot = std::move(v);
-    return &slot;
-  }
-  bool add(Json v) {
-    insert(std::move(v));
-    return true;
-  }
-  bool open(Json container, bool array) {
-    if (!stack_.empty()) stack_.back().child = component(stack_.back());
-    // Pointers stay valid: a container only grows while it is the top of the stack.
-    Json* slot = insert(std::move(container));
-    stack_.push_back(Frame{slot, array, 0, {}, {}});
-    return true;
-  }
-  bool close() {
-    stack_.pop_back();
-    return true;
-  }
-
-  std::string_view text_;
-  const std::string& file_;
-  std::vector<Frame> stack_;
-};
 
 std::string typeOf(const Json& j) {
   if (j.is_number_integer()) return "an integer";
@@ -150,35 +37,13 @@ void requireFinite(const Vec3& v, const std::string& what) {
 }  // namespace
 
 std::string lineColumn(std::string_view text, size_t offset) {
-  offset = std::min(offset, text.size());
-  size_t line = 1, line_start = 0;
-  for (size_t i = 0; i < offset; ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      line_start = i + 1;
-    }
-  }
-  return fmt::format("line {}, column {}", line, offset - line_start + 1);
+  return lineAndColumn(text, std::min(offset, text.size()));
 }
 
-std::string pointerEscape(std::string_view key) {
-  std::string out;
-  for (char c : key) {
-    if (c == '~') {
-      out += "~0";
-    } else if (c == '/') {
-      out += "~1";
-    } else {
-      out += c;
-    }
-  }
-  return out;
-}
+std::string pointerEscape(std::string_view key) { return jsonPointerEscape(key); }
 
 Json parseJson(std::string_view text, const std::string& file) {
-  PathTrackingBuilder builder(text, file);
-  Json::sax_parse(text, &builder);
-  return std::move(builder.root);
+  return parseJsonDocument(text, file);
 }
 
 void JsonAt::fail(const std::string& problem) const { throw InputError(*file_, path_, problem); }

@@ -8,6 +8,7 @@
 #include <map>
 
 #include "core/error.hpp"
+#include "core/text.hpp"
 #include "design/finalize.hpp"
 #include "design/io_detail.hpp"
 
@@ -131,6 +132,10 @@ Design readObj(std::string_view text, const std::string& file, const LoadOptions
     } else if (t[0] == part_keyword) {
       std::string name(trimmed(line.substr(line.find(part_keyword) + 1)));
       if (name.empty()) name = fmt::format("part{}", objects.size());
+      // The name is the part's id, written into every JSON output (plans, reports).
+      if (const auto bad = firstInvalidUtf8(name))
+        fail(ln, fmt::format("the {} name is not UTF-8 text (byte {} of it)",
+                             object_mode ? "object" : "group", *bad + 1));
       const auto it = object_of_name.find(name);
       if (it != object_of_name.end()) {
         if (object_mode) {

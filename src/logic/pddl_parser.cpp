@@ -11,6 +11,8 @@
 
 #include "core/error.hpp"
 #include "core/file.hpp"
+#include "core/limits.hpp"
+#include "core/text.hpp"
 
 namespace baustelle::logic {
 namespace {
@@ -46,8 +48,11 @@ bool isSectionKeyword(std::string_view s) {
 
 // Reads all top-level forms. An unmatched ')' is reported where it stands; an unclosed '(' at
 // the innermost list that was still open when a section keyword appeared nested too deep (the
-// usual symptom of a missing ')'), else at the innermost list still open at the end.
+// usual symptom of a missing ')'), else at the innermost list still open at the end. Lists
+// nest at most limits::kMaxNesting deep: the formula parser and the formulas' evaluation recurse
+// once per level. Symbols go into plan files (skeletons), so the text must be UTF-8.
 std::vector<SExpr> readSExprs(std::string_view text, const std::string& file) {
+  requireUtf8(text, file);
   std::vector<SExpr> top;
   std::vector<SExpr> stack;
   std::optional<SourceLocation> suspect;
@@ -83,6 +88,9 @@ std::vector<SExpr> readSExprs(std::string_view text, const std::string& file) {
     }
     const SourceLocation loc{line, col};
     if (c == '(') {
+      if (stack.size() >= static_cast<std::size_t>(limits::kMaxNesting))
+        fail(file, loc,
+             "lists nested deeper than " + std::to_string(limits::kMaxNesting) + " levels");
       SExpr e;
       e.list = true;
       e.loc = loc;
@@ -658,7 +666,7 @@ Problem Parser::parseProblemForm(const SExpr& form) {
   return p;
 }
 
-std::string readFile(const std::string& path) { return readTextFile(path); }
+std::string readFile(const std::string& path) { return readTextFile(path, limits::kPddlBytes); }
 
 const SExpr& singleForm(const std::vector<SExpr>& forms, const std::string& file,
                         const char* what) {

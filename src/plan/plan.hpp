@@ -67,6 +67,15 @@ struct SiteRecord {
   bool operator==(const SiteRecord&) const = default;
 };
 
+/// The PDDL domain the plan was made with: its whole text, so that --resume continues with the
+/// same logic without trusting a path (the file it came from may have changed or gone).
+struct DomainRecord {
+  std::string file;  ///< as given to the planner (for messages only; never read back)
+  std::string hash;  ///< fnv1a64 of text
+  std::string text;
+  bool operator==(const DomainRecord&) const = default;
+};
+
 /// What a plan says before its first subgoal.
 struct Header {
   DesignRef design;
@@ -75,6 +84,9 @@ struct Header {
   /// Every planner option under its CLI name (planner/options.hpp owns the keys).
   nlohmann::json options = nlohmann::json::object();
   std::uint64_t seed = 0;
+  /// nullopt in plans written before the domain was recorded (they still read, verify and
+  /// export; --resume then needs --domain).
+  std::optional<DomainRecord> domain;
 };
 
 /// Per bound: what the candidates of one subgoal cost it (P_pose, P_seq, P_full, P_RRT).

@@ -6,6 +6,9 @@
 
 #include "core/error.hpp"
 #include "core/file.hpp"
+#include "core/hash.hpp"
+#include "core/json.hpp"
+#include "core/limits.hpp"
 #include "plan/plan_io.hpp"
 
 namespace baustelle::plan {
@@ -132,6 +135,14 @@ DesignRef readDesign(const Reader& r, const json& j) {
       out.params[name] = r.number(value, o + "/params/" + name);
     d.origin = std::move(out);
   }
+  return d;
+}
+
+DomainRecord readDomain(const Reader& r, const json& j) {
+  const std::string w = "/domain";
+  DomainRecord d{r.string(j, "file", w), r.string(j, "hash", w), r.string(j, "text", w)};
+  if (fnv1a64(d.text) != d.hash)
+    r.fail(w + "/hash", fmt::format("{} is not the hash of the text, {}", d.hash, fnv1a64(d.text)));
   return d;
 }
 
@@ -281,20 +292,6 @@ Statistics readStatistics(const Reader& r, const json& j) {
   return s;
 }
 
-/// "line L, column C" of byte offset `byte` (1-based, as nlohmann counts) in text.
-std::string lineAndColumn(const std::string& text, std::size_t byte) {
-  std::size_t line = 1, column = 1;
-  for (std::size_t i = 0; i + 1 < byte && i < text.size(); ++i) {
-    if (text[i] == '\n') {
-      ++line;
-      column = 1;
-    } else {
-      ++column;
-    }
-  }
-  return fmt::format("line {}, column {}", line, column);
-}
-
 }  // namespace
 
 PoseRecord toRecord(const Pose& X) {
@@ -331,6 +328,8 @@ Plan fromJson(const json& doc, const std::string& file) {
   h.options = r.at(doc, "options", "");
   if (!h.options.is_object()) r.fail("/options", "expected an object");
   h.seed = r.unsignedInteger(r.at(doc, "seed", ""), "/seed");
+  if (const auto domain = doc.find("domain"); domain != doc.end())
+    h.domain = readDomain(r, *domain);
 
   const json& subgoals = r.array(doc, "subgoals", "");
   for (std::size_t k = 0; k < subgoals.size(); ++k)
@@ -357,16 +356,7 @@ Plan fromJson(const json& doc, const std::string& file) {
 }
 
 Plan readPlanFile(const std::string& path) {
-  const std::string text = readTextFile(path);
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::parse_error& e) {
-    throw InputError(path, lineAndColumn(text, e.byte), "not valid JSON");
-  } catch (const json::exception& e) {  // e.g. a number too large for a double
-    throw InputError(path, "", fmt::format("not valid JSON: {}", e.what()));
-  }
-  return fromJson(doc, path);
+  return fromJson(parseJsonDocument(readTextFile(path, limits::kPlanBytes), path), path);
 }
 
 }  // namespace baustelle::plan

@@ -150,6 +150,10 @@ PlanWriter::PlanWriter(Plan plan) : plan_(std::move(plan)) {
   header_ += ",\"site\":" + siteJson(h.site).dump();
   header_ += ",\"options\":" + h.options.dump();
   header_ += ",\"seed\":" + std::to_string(h.seed);
+  if (h.domain)
+    header_ +=
+        ",\"domain\":" +
+        json{{"file", h.domain->file}, {"hash", h.domain->hash}, {"text", h.domain->text}}.dump();
   for (const Subgoal& s : plan_.subgoals) appendElement(subgoals_, subgoalJson(s).dump());
   serialise(plan_.trajectory, plan_.grasps, plan_.placements);
 }

@@ -2,6 +2,11 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
+
+#include <fmt/format.h>
+
+#include "core/error.hpp"
 
 namespace baustelle::planner {
 
@@ -22,6 +27,18 @@ SkeletonSource::SkeletonSource(const Design& design, const logic::Domain& domain
   file(index_.lift_up, komo::ActionKind::kLiftUp);
   file(index_.handover, komo::ActionKind::kHandover);
   file(index_.place, komo::ActionKind::kPlace);
+  domain_file_ = domain.file;
+  for (int a = 0; a < task_.numActions(); ++a) {
+    if (action_of_[a].part >= 0) continue;
+    const std::string& name = task_.schema_names[task_.action_schema[a]];
+    const logic::ActionSchema* schema = domain.findAction(name);
+    throw InputError(domain.file, schema ? logic::describe(schema->loc) : "",
+                     fmt::format("action '{}' is not one the robots can execute: the planner "
+                                 "knows pick (?c - crane ?p - part), liftUp (?c - crane ?p - "
+                                 "part), handover (?m - mobile ?p - part ?c - crane) and place "
+                                 "(?m - mobile ?p - part), as in data/domains/construction.pddl",
+                                 name));
+  }
 }
 
 Enumeration SkeletonSource::enumerate(std::span<const int> placed, int n_h,
@@ -45,6 +62,14 @@ Enumeration SkeletonSource::enumerate(std::span<const int> placed, int n_h,
       const komo::Action act = action_of_[id];
       c.skeleton.push_back(act);
       if (act.kind == komo::ActionKind::kPlace) c.parts.push_back(act.part);
+    }
+    try {
+      komo::analyseSkeleton(c.skeleton);
+    } catch (const std::invalid_argument& e) {
+      throw InputError(domain_file_, "",
+                       fmt::format("the domain admits a skeleton the robots cannot execute (each "
+                                   "part: pick, liftUp, handover, place): {}",
+                                   e.what()));
     }
     out.candidates.push_back(std::move(c));
   }

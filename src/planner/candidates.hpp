@@ -39,10 +39,14 @@ struct Enumeration {
 /// The construction domain grounded against a design, enumerating skeletons as komo actions.
 class SkeletonSource {
  public:
-  /// Throws InputError for a domain that does not fit the construction problem.
+  /// Throws InputError(domain file, place, problem) for a domain that does not fit the
+  /// construction problem: an action other than pick, liftUp, handover and place with the
+  /// shipped domain's parameters (the geometry has no meaning for it).
   SkeletonSource(const Design& design, const logic::Domain& domain);
 
   /// Skeletons placing n_h more parts after `placed`, breadth-first within max_expansions.
+  /// Throws InputError(domain file, "", problem) when the domain admits a skeleton the robots
+  /// cannot execute (e.g. a place before the handover: komo::analyseSkeleton's rules).
   Enumeration enumerate(std::span<const int> placed, int n_h, std::size_t max_expansions);
 
  private:
@@ -51,6 +55,7 @@ class SkeletonSource {
   logic::ConstructionIndex index_;
   logic::SkeletonSearchWorkspace workspace_;
   std::vector<komo::Action> action_of_;  ///< per ground action
+  std::string domain_file_;
 };
 
 /// The epsilon rule's B' over the breadth-first order: the length of the shortest prefix of at

@@ -2,6 +2,10 @@
 
 #include <fmt/format.h>
 
+#include <cstdint>
+#include <limits>
+#include <type_traits>
+
 #include "core/error.hpp"
 
 namespace baustelle::planner {
@@ -44,11 +48,39 @@ template <typename T>
 void read(const nlohmann::json& j, const char* key, T& value, const std::string& file) {
   const auto it = j.find(key);
   if (it == j.end()) return;
-  try {
-    value = it->get<T>();
-  } catch (const nlohmann::json::exception&) {
+  const auto wrong = [&](const char* expected) {
     throw InputError(file, fmt::format("options.{}", key),
-                     fmt::format("wrong type ({})", it->type_name()));
+                     fmt::format("expected {}, got {}", expected, it->type_name()));
+  };
+  // Each JSON type only where the option has it: nlohmann would turn 2.5 into 2 and 1e300 into
+  // whatever the cast gives.
+  if constexpr (std::is_same_v<T, bool>) {
+    if (!it->is_boolean()) wrong("true or false");
+    value = it->get<bool>();
+  } else if constexpr (std::is_integral_v<T>) {
+    if (!it->is_number_integer()) wrong("an integer");
+    bool fits;
+    if (it->is_number_unsigned()) {
+      fits = it->get<std::uint64_t>() <= static_cast<std::uint64_t>(std::numeric_limits<T>::max());
+    } else {
+      const std::int64_t v = it->get<std::int64_t>();
+      if constexpr (std::is_unsigned_v<T>)
+        fits = v >= 0 && static_cast<std::uint64_t>(v) <=
+                             static_cast<std::uint64_t>(std::numeric_limits<T>::max());
+      else
+        fits = v >= static_cast<std::int64_t>(std::numeric_limits<T>::lowest()) &&
+               v <= static_cast<std::int64_t>(std::numeric_limits<T>::max());
+    }
+    if (!fits)
+      throw InputError(file, fmt::format("options.{}", key),
+                       fmt::format("{} is out of range", it->dump()));
+    value = it->get<T>();
+  } else if constexpr (std::is_floating_point_v<T>) {
+    if (!it->is_number()) wrong("a number");
+    value = it->get<T>();
+  } else {
+    if (!it->is_string()) wrong("a string");
+    value = it->get<T>();
   }
 }
 
@@ -91,26 +123,40 @@ void validate(const PlannerOptions& o) {
   auto bad = [](const char* flag, auto value, const char* problem) {
     throw InputError(flag, fmt::format("{}", value), problem);
   };
+  // Upper bounds keep a run's memory and time finite (n_t = 100000 took 1.7 GB in 10 s); each
+  // is far above what the planner needs (the defaults are 1, 200000, 4, 6, 2000, 10000, 64,
+  // 20, 4 s and 8).
   if (o.n_max < 1 || o.n_max > 8) bad("--n-max", o.n_max, "must be between 1 and 8");
-  if (o.max_expansions < 1) bad("--expansions", o.max_expansions, "must be at least 1");
-  if (o.min_candidates < 1) bad("--min-candidates", o.min_candidates, "must be at least 1");
-  if (!(o.epsilon >= 0)) bad("--epsilon", o.epsilon, "must be >= 0");
-  if (o.max_candidates < 1) bad("--max-candidates", o.max_candidates, "must be at least 1");
+  if (o.max_expansions < 1 || o.max_expansions > 10'000'000)
+    bad("--expansions", o.max_expansions, "must be between 1 and 10000000");
+  if (o.min_candidates < 1 || o.min_candidates > 100'000)
+    bad("--min-candidates", o.min_candidates, "must be between 1 and 100000");
+  if (!(o.epsilon >= 0 && o.epsilon <= 1e6))
+    bad("--epsilon", o.epsilon, "must be between 0 and 1e6");
+  if (o.max_candidates < 1 || o.max_candidates > 100'000)
+    bad("--max-candidates", o.max_candidates, "must be between 1 and 100000");
   if (!(o.part_scale > 0 && o.part_scale <= 1))
     bad("--part-scale", o.part_scale, "must be in (0, 1]");
-  if (o.bound.komo.slices_per_phase < 2)
-    bad("--n-t", o.bound.komo.slices_per_phase, "must be >= 2");
-  if (!(o.bound.komo.phase_duration > 0))
-    bad("--phase-duration", o.bound.komo.phase_duration, "must be > 0");
-  if (o.bound.max_restarts < 0) bad("--max-restarts", o.bound.max_restarts, "must be >= 0");
-  if (!(o.bound.t_max_pose > 0)) bad("--t-max-pose", o.bound.t_max_pose, "must be > 0");
-  if (!(o.bound.t_max_seq > 0)) bad("--t-max-seq", o.bound.t_max_seq, "must be > 0");
-  if (!(o.bound.t_max_full > 0)) bad("--t-max-full", o.bound.t_max_full, "must be > 0");
-  if (o.rrt.max_iterations < 1) bad("--rrt-iterations", o.rrt.max_iterations, "must be >= 1");
-  if (o.rrt_retry_iterations < 1)
-    bad("--rrt-retry-iterations", o.rrt_retry_iterations, "must be >= 1");
-  if (o.retry_restarts < 0) bad("--retry-restarts", o.retry_restarts, "must be >= 0");
-  if (!(o.rrt.resolution > 0)) bad("--rrt-resolution", o.rrt.resolution, "must be > 0");
+  if (o.bound.komo.slices_per_phase < 2 || o.bound.komo.slices_per_phase > 500)
+    bad("--n-t", o.bound.komo.slices_per_phase, "must be between 2 and 500");
+  if (!(o.bound.komo.phase_duration > 0 && o.bound.komo.phase_duration <= 1e4))
+    bad("--phase-duration", o.bound.komo.phase_duration, "must be in (0, 10000] s");
+  if (o.bound.max_restarts < 0 || o.bound.max_restarts > 100'000)
+    bad("--max-restarts", o.bound.max_restarts, "must be between 0 and 100000");
+  if (!(o.bound.t_max_pose > 0 && o.bound.t_max_pose <= 86400))
+    bad("--t-max-pose", o.bound.t_max_pose, "must be in (0, 86400] s");
+  if (!(o.bound.t_max_seq > 0 && o.bound.t_max_seq <= 86400))
+    bad("--t-max-seq", o.bound.t_max_seq, "must be in (0, 86400] s");
+  if (!(o.bound.t_max_full > 0 && o.bound.t_max_full <= 86400))
+    bad("--t-max-full", o.bound.t_max_full, "must be in (0, 86400] s");
+  if (o.rrt.max_iterations < 1 || o.rrt.max_iterations > 10'000'000)
+    bad("--rrt-iterations", o.rrt.max_iterations, "must be between 1 and 10000000");
+  if (o.rrt_retry_iterations < 1 || o.rrt_retry_iterations > 10'000'000)
+    bad("--rrt-retry-iterations", o.rrt_retry_iterations, "must be between 1 and 10000000");
+  if (o.retry_restarts < 0 || o.retry_restarts > 100'000)
+    bad("--retry-restarts", o.retry_restarts, "must be between 0 and 100000");
+  if (!(o.rrt.resolution >= 1e-4 && o.rrt.resolution <= 1))
+    bad("--rrt-resolution", o.rrt.resolution, "must be in [0.0001, 1] m");
 }
 
 }  // namespace baustelle::planner

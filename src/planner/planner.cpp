@@ -7,6 +7,7 @@
 #include <spdlog/spdlog.h>
 
 #include "core/error.hpp"
+#include "core/hash.hpp"
 #include "core/stopwatch.hpp"
 #include "komo/scene.hpp"
 #include "planner/candidates.hpp"
@@ -58,7 +59,10 @@ class Planner {
   }
 
   plan::Header header() const {
-    return planHeader(design_, in_.design_file, team_, layout_, options_, seed_);
+    plan::Header h = planHeader(design_, in_.design_file, team_, layout_, options_, seed_);
+    if (!in_.domain_text.empty())
+      h.domain = plan::DomainRecord{in_.domain_file, fnv1a64(in_.domain_text), in_.domain_text};
+    return h;
   }
   const SiteLayout& layout() const { return layout_; }
 
@@ -291,12 +295,17 @@ PlanResult runPlanner(const PlanInput& input, const PlannerOptions& options_in,
   requireSame(h.design.hash == header.design.hash, resume_file, "design.hash", "design");
   requireSame(h.robots == header.robots, resume_file, "robots", "robot team or site");
   requireSame(h.site == header.site, resume_file, "site", "site layout");
+  if (h.domain && header.domain)
+    requireSame(h.domain->hash == header.domain->hash, resume_file, "/domain/hash", "domain");
   for (const plan::Placement& p : resume->placements)
     if (input.design->indexOf(p.part) < 0)
       throw InputError(resume_file, "placements", fmt::format("unknown part '{}'", p.part));
   const plan::Trajectory& t = resume->trajectory;
   planner.restore(resume->status.planner_state, t.q[kCrane].back(), t.q[kMobile].back());
-  plan::PlanWriter writer(*resume);
+  plan::Plan continued = *resume;
+  // A plan written before domains were recorded records the one it is continued with.
+  if (!continued.header.domain) continued.header.domain = header.domain;
+  plan::PlanWriter writer(std::move(continued));
   writer.status() = {};
   const plan::PlannerState& state = resume->status.planner_state;
   return planner.run(writer, out_path, Horizon(options.n_max, state.n_h, state.successes_in_row),

@@ -44,6 +44,8 @@ struct PlanInput {
   std::string crane_urdf, mobile_urdf;
   std::string crane_urdf_text, mobile_urdf_text;
   const logic::Domain* domain = nullptr;
+  /// The domain's file as given and its text, recorded in the plan (plan::DomainRecord).
+  std::string domain_file, domain_text;
 };
 
 /// Reported after every subgoal attempt.
@@ -67,7 +69,8 @@ struct PlanResult {
 
 /// Plans input with options and seed, writing the plan to out_path after every committed
 /// subgoal. resume: a plan of the same design to continue (options and seed are then taken from
-/// it, not from the arguments). Throws InputError for a resume plan of another design or robots.
+/// it, not from the arguments). Throws InputError for a resume plan of another design, robots,
+/// site or domain. The caller checks the resumed plan first (the CLI runs the verifier on it).
 PlanResult runPlanner(const PlanInput& input, const PlannerOptions& options, std::uint64_t seed,
                       const std::string& out_path, const plan::Plan* resume,
                       const std::string& resume_file, const ProgressCallback& progress);

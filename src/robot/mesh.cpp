@@ -11,6 +11,7 @@
 
 #include "core/error.hpp"
 #include "core/file.hpp"
+#include "core/limits.hpp"
 
 namespace baustelle {
 
@@ -25,7 +26,9 @@ std::string lowerExtension(const std::string& path) {
   return ext;
 }
 
-std::string readWholeFile(const std::string& path) { return readTextFile(path); }
+std::string readWholeFile(const std::string& path) {
+  return readTextFile(path, limits::kMeshBytes);
+}
 
 Vec3 parseTriple(std::istringstream& in, const std::string& path, int line) {
   Vec3 v;

@@ -18,6 +18,9 @@
 #include <urdf_parser/urdf_parser.h>
 
 #include "core/error.hpp"
+#include "core/file.hpp"
+#include "core/limits.hpp"
+#include "core/text.hpp"
 #include "geometry/convex.hpp"
 #include "robot/mesh.hpp"
 
@@ -118,18 +121,44 @@ void checkJointLimits(TiXmlElement* joint, const JointXml& j, const std::string&
       throw InputError(file, where,
                        fmt::format("<limit> lower = {} is above upper = {}", lower, upper));
     }
+    if (std::max(std::abs(lower), std::abs(upper)) > limits::kMaxLength)
+      throw InputError(file, where,
+                       fmt::format("<limit> [{}, {}] is beyond +-{:g} (m or rad)", lower, upper,
+                                   limits::kMaxLength));
   }
-  for (const char* attribute : {"effort", "velocity"}) {
-    const double value =
-        parseNumber(limit->Attribute(attribute), file, where + " <limit>", attribute);
-    if (value < 0) {
-      throw InputError(file, where, fmt::format("<limit> {} = {} is negative", attribute, value));
-    }
-  }
+  const double effort = parseNumber(limit->Attribute("effort"), file, where + " <limit>", "effort");
+  if (effort < 0)
+    throw InputError(file, where, fmt::format("<limit> effort = {} is negative", effort));
+  // The planner retimes every motion to the velocity limits and the verifier divides by them:
+  // a joint that may not move at all is a mistake in the file, not a limit.
+  const double velocity =
+      parseNumber(limit->Attribute("velocity"), file, where + " <limit>", "velocity");
+  if (!(velocity > 0))
+    throw InputError(file, where,
+                     fmt::format("<limit> velocity = {} must be > 0 (a joint that cannot move is "
+                                 "a fixed joint)",
+                                 velocity));
+}
+
+// Origins, sizes and mesh vertices: finite and within limits::kMaxLength (10 km), so that no
+// transform of a robot overflows.
+void requireLength(double value, const std::string& file, const std::string& where,
+                   const char* what) {
+  if (!(std::abs(value) <= limits::kMaxLength))
+    throw InputError(file, where,
+                     fmt::format("{} = {} is not a finite length within +-{:g} m", what, value,
+                                 limits::kMaxLength));
+}
+void requirePose(const Pose& X, const std::string& file, const std::string& where) {
+  for (int i = 0; i < 3; ++i) requireLength(X.translation()[i], file, where, "<origin xyz>");
+  if (!X.linear().allFinite()) throw InputError(file, where, "<origin rpy> is not finite");
 }
 
 // The checks urdfdom does not do (or reports without naming the element), and the capsules.
 UrdfXml readUrdfXml(const std::string& xml, const std::string& file) {
+  // Names go into plan files (JSON); TinyXML and urdfdom recurse once per element level.
+  requireUtf8(xml, file);
+  requireXmlNesting(xml, file, limits::kMaxNesting);
   TiXmlDocument doc;
   doc.Parse(xml.c_str());
   if (doc.Error()) {
@@ -350,17 +379,23 @@ std::string resolveMeshPath(const std::string& filename, const std::string& mesh
 
 Shape toShape(const urdf::Geometry& geometry, const CapsuleXml* capsule,
               const std::string& mesh_dir, const std::string& file, const std::string& where) {
-  if (capsule != nullptr) return Capsule{capsule->radius, capsule->length};
+  if (capsule != nullptr) {
+    requireLength(capsule->radius, file, where, "radius");
+    requireLength(capsule->length, file, where, "length");
+    return Capsule{capsule->radius, capsule->length};
+  }
   switch (geometry.type) {
     case urdf::Geometry::SPHERE: {
       const auto& s = static_cast<const urdf::Sphere&>(geometry);
       if (!(s.radius > 0)) throw InputError(file, where, "a sphere needs radius > 0");
+      requireLength(s.radius, file, where, "radius");
       return Sphere{s.radius};
     }
     case urdf::Geometry::BOX: {
       const auto& b = static_cast<const urdf::Box&>(geometry);
       const Vec3 size(b.dim.x, b.dim.y, b.dim.z);
       if (!((size.array() > 0).all())) throw InputError(file, where, "a box needs sizes > 0");
+      for (int i = 0; i < 3; ++i) requireLength(size[i], file, where, "size");
       return Box{size};
     }
     case urdf::Geometry::CYLINDER: {
@@ -368,6 +403,8 @@ Shape toShape(const urdf::Geometry& geometry, const CapsuleXml* capsule,
       if (!(c.radius > 0 && c.length > 0)) {
         throw InputError(file, where, "a cylinder needs radius > 0 and length > 0");
       }
+      requireLength(c.radius, file, where, "radius");
+      requireLength(c.length, file, where, "length");
       return Cylinder{c.radius, c.length};
     }
     case urdf::Geometry::MESH: {
@@ -375,7 +412,10 @@ Shape toShape(const urdf::Geometry& geometry, const CapsuleXml* capsule,
       const std::string path = resolveMeshPath(m.filename, mesh_dir, file, where);
       std::vector<Vec3> vertices = readMeshVertices(path);
       const Vec3 scale(m.scale.x, m.scale.y, m.scale.z);
-      for (Vec3& v : vertices) v = v.cwiseProduct(scale);
+      for (Vec3& v : vertices) {
+        v = v.cwiseProduct(scale);
+        for (int i = 0; i < 3; ++i) requireLength(v[i], file, where, "a mesh vertex (scaled)");
+      }
       try {
         return Convex{std::make_shared<const ConvexPolytope>(convexHull(vertices))};
       } catch (const std::invalid_argument& e) {
@@ -423,6 +463,7 @@ RobotModel buildModel(const UrdfXml& xml, const urdf::ModelInterface& urdf_model
       joint.parent_link = link_index.at(jx.parent);
       joint.child_link = index;
       joint.X_PJ = toPose(uj->parent_to_joint_origin_transform);
+      requirePose(joint.X_PJ, file, where);
       joint.axis_J = Vec3(uj->axis.x, uj->axis.y, uj->axis.z);
       if (uj->type == urdf::Joint::FIXED) {
         joint.type = JointType::kFixed;
@@ -503,6 +544,7 @@ RobotModel buildModel(const UrdfXml& xml, const urdf::ModelInterface& urdf_model
           toShape(*collision.geometry, capsule == xml.capsules.end() ? nullptr : &capsule->second,
                   mesh_dir, file, where);
       body.X_LS = toPose(collision.origin);
+      requirePose(body.X_LS, file, where);
       model.bodies.push_back(std::move(body));
     }
   }
@@ -519,12 +561,8 @@ RobotModel loadUrdfString(const std::string& xml, const std::string& source,
 }
 
 RobotModel loadUrdf(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw InputError(path, "", "cannot open the URDF file");
-  std::ostringstream text;
-  text << in.rdbuf();
   const std::string dir = std::filesystem::path(path).parent_path().string();
-  return loadUrdfString(text.str(), path, dir);
+  return loadUrdfString(readTextFile(path, limits::kUrdfBytes), path, dir);
 }
 
 }  // namespace baustelle

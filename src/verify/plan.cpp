@@ -11,6 +11,8 @@
 #include "core/error.hpp"
 #include "core/file.hpp"
 #include "core/hash.hpp"
+#include "core/limits.hpp"
+#include "core/text.hpp"
 #include "plan/plan_design.hpp"
 #include "plan/plan_io.hpp"
 #include "robot/kinematics.hpp"
@@ -48,8 +50,14 @@ int sampleAt(const std::vector<double>& t, double time, bool sorted) {
 void loadRobot(const std::string& file, const plan::RobotRecord& rec, int robot,
                const std::string& data_dir, PlanRobot& out) {
   const std::string where = fmt::format("/robots/{}", robotName(robot));
-  const std::string path = (std::filesystem::path(data_dir) / rec.urdf).string();
-  const std::string text = readTextFile(path);
+  // The plan names its URDFs relative to the data directory; it may not lead out of it.
+  const std::optional<std::string> below = pathBelow(rec.urdf);
+  if (!below)
+    fail(file, where + "/urdf",
+         fmt::format("\"{}\" is not a path inside the data directory {}", abbreviated(rec.urdf),
+                     data_dir));
+  const std::string path = (std::filesystem::path(data_dir) / *below).string();
+  const std::string text = readTextFile(path, limits::kUrdfBytes);
   if (fnv1a64(text) != rec.urdf_hash)
     fail(file, where + "/urdf_hash",
          fmt::format("{} has hash {}, the plan was made for {}", path, fnv1a64(text),

@@ -20,6 +20,13 @@ namespace baustelle::verify {
 
 namespace {
 
+/// States checked between two samples at most (a legitimate interval of the pavilion's plan needs
+/// a few thousand at the finest resolution).
+constexpr double kMaxStatesPerInterval = 1e6;
+/// And in all: the pavilion's plan needs about 10^6 at the defaults; this bounds the time of a
+/// verification (an hour at most) whatever the plan.
+constexpr double kMaxStates = 1e9;
+
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 // Runs of a repeated condition (a joint over its limit for 40 samples, two bodies overlapping
@@ -677,8 +684,26 @@ class Verifier {
           if (m.joints[m.q_joint[j]].type != JointType::kPrismatic)
             angle = std::max(angle, std::abs(dq[r][j]));
       }
-      const int steps = std::max({1, static_cast<int>(std::ceil(disp / o_.max_step)),
-                                  static_cast<int>(std::ceil(angle / o_.max_angle_step))});
+      // A motion too large to check in kMaxStatesPerInterval states (a point moving kilometres
+      // between two samples, which no velocity limit allows) is a violation, not a hang.
+      const double wanted =
+          std::max({1.0, std::ceil(disp / o_.max_step), std::ceil(angle / o_.max_angle_step)});
+      if (static_cast<double>(report_.states_checked) + wanted > kMaxStates) {
+        add(c_.t[i], "collision", "",
+            fmt::format("not checked from t = {} s on: the plan needs more than {:g} checked "
+                        "states (--max-step and --max-angle-step set the resolution)",
+                        c_.t[i], kMaxStates));
+        break;
+      }
+      if (!(wanted <= kMaxStatesPerInterval)) {
+        add(c_.t[i], "collision", "",
+            fmt::format("not checked: between t = {} s and {} s a point moves {:.3g} m and a joint "
+                        "turns {:.3g} rad, more than {:g} checked states can cover",
+                        c_.t[i], c_.t[i + 1], disp, angle, kMaxStatesPerInterval));
+        std::swap(da, db);
+        continue;
+      }
+      const int steps = static_cast<int>(wanted);
       for (Pair& pr : pairs) {
         const double d_b = pr.b >= 0 ? moving[pr.b].disp : 0.0;
         pr.step = (moving[pr.a].disp + d_b) / steps;
@@ -769,7 +794,31 @@ class Verifier {
 
 }  // namespace
 
+namespace {
+
+/// Options that would make the checks meaningless or endless are a caller's bug (the CLI bounds
+/// them, cli/number_option.hpp).
+void requireValid(const VerifyOptions& o) {
+  const auto positive = [](double v, const char* name) {
+    if (!(v > 0 && std::isfinite(v)))
+      throw std::invalid_argument(
+          fmt::format("verify option {} = {} must be finite and > 0", name, v));
+  };
+  positive(o.position_tolerance, "position_tolerance");
+  positive(o.angle_tolerance, "angle_tolerance");
+  positive(o.touch_tolerance, "touch_tolerance");
+  positive(o.max_step, "max_step");
+  positive(o.max_angle_step, "max_angle_step");
+  for (const double v : {o.penetration_tolerance, o.limit_tolerance, o.velocity_tolerance, o.mu,
+                         o.bolt_tension, o.ground_bolt_tension})
+    if (!(v >= 0 && std::isfinite(v)))
+      throw std::invalid_argument(fmt::format("verify option = {}: must be finite and >= 0", v));
+}
+
+}  // namespace
+
 VerifyReport verifyPlan(const PlanContext& plan, const VerifyOptions& options) {
+  requireValid(options);
   const auto start = std::chrono::steady_clock::now();
   VerifyReport report;
   report.samples = plan.numSamples();

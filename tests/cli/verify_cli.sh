@@ -46,7 +46,7 @@ expect_exit 2 "cannot read" -- "$BIN" verify "$TMP/missing.json"
 echo '{"format": "baustelle-plan", "version": 2}' >"$TMP/v2.json"
 expect_exit 2 "/version: unsupported version" -- "$BIN" verify "$TMP/v2.json"
 echo '{"format": "baustelle-plan", "version": 1,' >"$TMP/broken.json"
-expect_exit 2 "not valid JSON" -- "$BIN" verify "$TMP/broken.json"
+expect_exit 2 "invalid JSON" -- "$BIN" verify "$TMP/broken.json"
 jq 'del(.trajectory.t)' "$P" >"$TMP/no_t.json"
 expect_exit 2 "/trajectory: missing key \"t\"" -- "$BIN" verify "$TMP/no_t.json"
 "$BIN" generate wall --param bricks=2 --param courses=1 --out "$TMP/wall.json" >/dev/null ||

@@ -219,7 +219,13 @@ TEST(PlanIo, UnreadableFilesNameTheFileAndThePlace) {
   };
   EXPECT_NE(errorOf("{\"format\":\n  \"baustelle-plan\",,}").find("line 2, column"),
             std::string::npos);
-  EXPECT_NE(errorOf("{\"version\": 1e999}").find("not valid JSON"), std::string::npos);
+  // A syntax error says what is wrong; a number beyond a double says where (issue 18).
+  EXPECT_NE(errorOf("{\"format\": tru}").find("invalid JSON: syntax error"), std::string::npos);
+  EXPECT_EQ(errorOf("{\"version\": 1e999}"),
+            path + ": /version: number 1e999 is not a finite double (at line 1, column 13)");
+  EXPECT_LT(errorOf("{\"version\": 1" + std::string(100000, '0') + "}").size(), path.size() + 200);
+  EXPECT_NE(errorOf(std::string(100000, '[')).find("nested deeper than 128 levels"),
+            std::string::npos);
   EXPECT_NE(errorOf("[1, 2]").find("not a JSON object"), std::string::npos);
   std::filesystem::remove(path);
   EXPECT_THROW(readPlanFile(path), InputError);

@@ -103,6 +103,12 @@ struct Malformed {
   std::string problem;  // expected in what()
 };
 
+std::string repeat(const std::string& text, int n) {
+  std::string out;
+  for (int i = 0; i < n; ++i) out += text;
+  return out;
+}
+
 TEST(Urdf, MalformedDocumentsNameTheirProblem) {
   const std::vector<Malformed> cases = {
       {"not xml", "<robot name=\"r\">\n<link name=\"a\">\n</robot>", "line 3",
@@ -194,6 +200,30 @@ TEST(Urdf, MalformedDocumentsNameTheirProblem) {
       {"ground exclusion without link",
        "<robot name=\"r\"><link name=\"a\"/><disable_ground_collision/></robot>",
        "<disable_ground_collision>", "missing attribute 'link'"},
+      // Issue 18: values the kinematics cannot use (a mobile joint origin of 1e200 crashed
+      // komo::mobileConfigurationFor; a velocity of 0 gave a plan its verifier rejects).
+      {"zero velocity",
+       oneJointRobot(kParentChild + "<limit lower=\"0\" upper=\"1\" effort=\"1\" velocity=\"0\"/>"),
+       "joint 'j'", "velocity = 0 must be > 0"},
+      {"huge origin", oneJointRobot(kParentChild + kLimit + "<origin xyz=\"1e200 0 0\"/>"),
+       "joint 'j'", "<origin xyz> = 1e+200 is not a finite length within +-10000 m"},
+      {"huge limit",
+       oneJointRobot(
+           kParentChild + "<limit lower=\"0\" upper=\"1e300\" effort=\"1\" velocity=\"1\"/>",
+           "prismatic"),
+       "joint 'j'", "is beyond +-10000"},
+      {"huge box",
+       "<robot name=\"r\"><link name=\"a\"><collision name=\"c\"><geometry><box "
+       "size=\"1 1e30 1\"/></geometry></collision></link></robot>",
+       "link 'a' (line 1) <collision> 'c'", "size = 1e+30 is not a finite length"},
+      {"huge collision origin",
+       "<robot name=\"r\"><link name=\"a\"><collision name=\"c\"><origin xyz=\"0 0 -1e9\"/>"
+       "<geometry><box size=\"1 1 1\"/></geometry></collision></link></robot>",
+       "link 'a' (line 1) <collision> 'c'", "<origin xyz> = -1000000000 is not"},
+      {"not UTF-8", "<robot name=\"r\"><link name=\"a\xff\"/></robot>", "line 1, column 30",
+       "not UTF-8 text"},
+      {"nested 50000 deep", "<robot name=\"r\">" + repeat("<a>", 50000), "line 1, column 398",
+       "elements nested deeper than 128 levels"},
       // urdfdom's own checks come through with its message.
       {"bad origin", oneJointRobot(kParentChild + kLimit + "<origin xyz=\"1 2\"/>"), "",
        "urdfdom: Parser found 2 elements but 3 expected"},
@@ -228,7 +258,7 @@ TEST(Urdf, MissingFileNamesIt) {
     FAIL();
   } catch (const InputError& e) {
     EXPECT_EQ(e.file(), "/nonexistent/robot.urdf");
-    EXPECT_NE(std::string(e.what()).find("cannot open"), std::string::npos);
+    EXPECT_NE(std::string(e.what()).find("cannot read: No such file"), std::string::npos);
   }
 }
 

@@ -60,6 +60,15 @@ int main(int argc, char** argv) {
   addVerifyCommands(app, &exit_code);
   addReportCommand(app, &exit_code);
 
+  // No option takes an empty value: `--design ""` would read as "not given" (and plan the default
+  // pavilion), `--out ""` as "do not write".
+  for (CLI::App* sub : app.get_subcommands({}))
+    for (CLI::Option* option : sub->get_options())
+      if (option->get_type_size() > 0 && option->get_name() != "--title")
+        option->check(CLI::Validator(
+            [](std::string& value) { return value.empty() ? std::string("empty value") : ""; },
+            ""));
+
   app.parse_complete_callback([&] {
     auto logger = spdlog::stderr_color_mt("baustelle");
     logger->set_pattern("%^%l%$: %v");

@@ -225,13 +225,15 @@ void addPlanCommand(CLI::App& app, int* exit_code) {
         domain_file = a->domain;
         domain_text = readTextFile(a->domain, limits::kPddlBytes);
       } else {
+        // The plan's own problems first (it may not be a plan at all), then its consistency.
+        plan::Plan read = plan::readPlanFile(a->resume);
         for (const char* flag : {"--generate", "--param", "--design-seed"})
           if (given(flag))
             throw InputError(flag, "",
                              "not with --resume: the plan records its design (--design FILE "
                              "stands in for a design file that has moved)");
         resumed = std::make_unique<verify::PlanContext>(
-            verify::loadPlan(a->resume, a->design, dataDir()));
+            verify::planContext(std::move(read), a->resume, a->design, dataDir()));
         verify::VerifyOptions check;
         check.allow_incomplete = true;
         check.stability = false;

@@ -13,6 +13,7 @@
 #include "cli/number_option.hpp"
 #include "core/error.hpp"
 #include "core/file.hpp"
+#include "core/limits.hpp"
 #include "design/io.hpp"
 #include "planner/solve_parts.hpp"
 #include "robot/urdf.hpp"
@@ -76,7 +77,8 @@ void addSolveCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--out", a->out,
                   "write the report and solution (JSON, baustelle-solve version 1)");
   addNumber(cmd, "--part-scale", a->options.site.part_scale,
-            "scale of the parts about their centroid", Interval::closed(0.1, 1.0));
+            "scale of the parts about their centroid",
+            Interval::closed(limits::kMinPartScale, 1.0));
   addNumber(cmd, "--t-max-pose", a->options.bound.t_max_pose, "s: budget of P_pose with restarts",
             kSeconds);
   addNumber(cmd, "--t-max-seq", a->options.bound.t_max_seq, "s: budget of P_seq with restarts",

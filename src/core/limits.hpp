@@ -27,6 +27,10 @@ inline constexpr int kMaxNesting = 128;
 /// far smaller; beyond it, products of poses overflow or lose every digit of a millimetre.
 inline constexpr double kMaxLength = 1e4;
 
+/// The smallest scale at which parts may be used (--part-scale, a plan's site.part_scale): a
+/// part shrunk to nothing (1e-320) is a point, on which the optimiser's collision features fail.
+inline constexpr double kMinPartScale = 0.1;
+
 /// Characters of an input quoted in an error message (a 100000-digit number is not repeated).
 inline constexpr std::size_t kMaxQuoted = 40;
 

@@ -188,10 +188,7 @@ Design readCompasAssembly(const Json& root, const std::string& file, const LoadO
       if (!(imported.problem.fixable && options.hull_nonconvex)) {
         throw InputError(file, where,
                          fmt::format("block \"{}\" {}{}", key, message,
-                                     imported.problem.fixable
-                                         ? " (LoadOptions::hull_nonconvex, CLI --hull-nonconvex, "
-                                           "replaces it by its convex hull)"
-                                         : ""));
+                                     imported.problem.fixable ? kHullHint : ""));
       }
       spdlog::warn("{}: {}: block \"{}\" {}; using its convex hull", file, where, key, message);
     }

@@ -15,6 +15,12 @@
 
 namespace baustelle::io_detail {
 
+/// Appended to a fixable geometry error: what replaces the part by its convex hull (only
+/// `inspect` has the flag; the API has the option).
+inline constexpr const char* kHullHint =
+    " (its convex hull would do: `baustelle inspect --hull` loads it so, LoadOptions::"
+    "hull_nonconvex in the API)";
+
 using Json = nlohmann::json;
 
 /// Parses JSON text. Syntax errors (truncated file, NaN literal, ...) throw InputError with

@@ -160,9 +160,6 @@ Pose readPose(const JsonAt& pose, double scale) {
   return X;
 }
 
-const char* kHullHint =
-    " (LoadOptions::hull_nonconvex, CLI --hull-nonconvex, replaces it by its convex hull)";
-
 void checkPartGeometry(Part& part, const JsonAt& pj, const LoadOptions& options) {
   using Kind = GeometryProblem::Kind;
   const GeometryProblem p = findGeometryProblem(part.geometry, options.design.geometry_tolerance);

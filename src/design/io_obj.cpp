@@ -202,10 +202,7 @@ Design readObj(std::string_view text, const std::string& file, const LoadOptions
       }
       if (!(mesh.problem.fixable && options.hull_nonconvex)) {
         fail(line, fmt::format("part \"{}\" {}{}", object.name, message,
-                               mesh.problem.fixable
-                                   ? " (LoadOptions::hull_nonconvex, CLI --hull-nonconvex, "
-                                     "replaces it by its convex hull)"
-                                   : ""));
+                               mesh.problem.fixable ? kHullHint : ""));
       }
       spdlog::warn("{}: line {}: part \"{}\" {}; using its convex hull", file, line, object.name,
                    message);

@@ -163,7 +163,8 @@ SiteRecord readSite(const Reader& r, const json& j) {
   const std::string w = "/site";
   SiteRecord s;
   s.part_scale = r.number(j, "part_scale", w);
-  if (!(s.part_scale > 0 && s.part_scale <= 1)) r.fail(w + "/part_scale", "not in (0, 1]");
+  if (!(s.part_scale >= limits::kMinPartScale && s.part_scale <= 1))
+    r.fail(w + "/part_scale", fmt::format("not in [{}, 1]", limits::kMinPartScale));
   const json& stock = r.array(j, "stock", w);
   for (std::size_t k = 0; k < stock.size(); ++k) {
     const std::string at = fmt::format("{}/stock/{}", w, k);

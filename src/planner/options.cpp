@@ -7,6 +7,7 @@
 #include <type_traits>
 
 #include "core/error.hpp"
+#include "core/limits.hpp"
 
 namespace baustelle::planner {
 
@@ -49,7 +50,7 @@ void read(const nlohmann::json& j, const char* key, T& value, const std::string&
   const auto it = j.find(key);
   if (it == j.end()) return;
   const auto wrong = [&](const char* expected) {
-    throw InputError(file, fmt::format("options.{}", key),
+    throw InputError(file, fmt::format("/options/{}", key),
                      fmt::format("expected {}, got {}", expected, it->type_name()));
   };
   // Each JSON type only where the option has it: nlohmann would turn 2.5 into 2 and 1e300 into
@@ -72,7 +73,7 @@ void read(const nlohmann::json& j, const char* key, T& value, const std::string&
                v <= static_cast<std::int64_t>(std::numeric_limits<T>::max());
     }
     if (!fits)
-      throw InputError(file, fmt::format("options.{}", key),
+      throw InputError(file, fmt::format("/options/{}", key),
                        fmt::format("{} is out of range", it->dump()));
     value = it->get<T>();
   } else if constexpr (std::is_floating_point_v<T>) {
@@ -87,12 +88,12 @@ void read(const nlohmann::json& j, const char* key, T& value, const std::string&
 }  // namespace
 
 PlannerOptions optionsFromJson(const nlohmann::json& j, const std::string& file) {
-  if (!j.is_object()) throw InputError(file, "options", "not an object");
+  if (!j.is_object()) throw InputError(file, "/options", "not an object");
   PlannerOptions o;
   std::string psi = std::string(toString(o.psi));
   read(j, "psi", psi, file);
   const std::optional<PsiKind> kind = parsePsiKind(psi);
-  if (!kind) throw InputError(file, "options.psi", fmt::format("unknown psi '{}'", psi));
+  if (!kind) throw InputError(file, "/options/psi", fmt::format("unknown psi '{}'", psi));
   o.psi = *kind;
   read(j, "n_max", o.n_max, file);
   read(j, "expansions", o.max_expansions, file);
@@ -114,7 +115,7 @@ PlannerOptions optionsFromJson(const nlohmann::json& j, const std::string& file)
   try {
     validate(o);
   } catch (const InputError& e) {
-    throw InputError(file, "options", e.what());
+    throw InputError(file, "/options", e.what());
   }
   return o;
 }
@@ -135,8 +136,8 @@ void validate(const PlannerOptions& o) {
     bad("--epsilon", o.epsilon, "must be between 0 and 1e6");
   if (o.max_candidates < 1 || o.max_candidates > 100'000)
     bad("--max-candidates", o.max_candidates, "must be between 1 and 100000");
-  if (!(o.part_scale > 0 && o.part_scale <= 1))
-    bad("--part-scale", o.part_scale, "must be in (0, 1]");
+  if (!(o.part_scale >= limits::kMinPartScale && o.part_scale <= 1))
+    bad("--part-scale", o.part_scale, "must be in [0.1, 1]");
   if (o.bound.komo.slices_per_phase < 2 || o.bound.komo.slices_per_phase > 500)
     bad("--n-t", o.bound.komo.slices_per_phase, "must be between 2 and 500");
   if (!(o.bound.komo.phase_duration > 0 && o.bound.komo.phase_duration <= 1e4))

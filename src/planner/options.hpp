@@ -66,12 +66,13 @@ struct PlannerOptions {
 /// "rrt_retry_iterations", "retry_restarts", "rrt_resolution").
 nlohmann::json toJson(const PlannerOptions& options);
 
-/// The inverse of toJson; missing keys keep their defaults. Throws InputError(file, "options.KEY",
+/// The inverse of toJson; missing keys keep their defaults. Throws InputError(file, "/options/KEY",
 /// problem) for a wrong type or an invalid value.
 PlannerOptions optionsFromJson(const nlohmann::json& j, const std::string& file);
 
 /// Throws InputError("--FLAG", value, problem) for nonsense (n_max < 1, n_t < 2, negative
-/// budgets, part_scale outside (0, 1]).
+/// budgets, part_scale outside [0.1, 1], or beyond the upper bounds that keep a run's memory and
+/// time finite, e.g. n_t > 500).
 void validate(const PlannerOptions& options);
 
 }  // namespace baustelle::planner

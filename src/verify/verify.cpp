@@ -688,13 +688,6 @@ class Verifier {
       // between two samples, which no velocity limit allows) is a violation, not a hang.
       const double wanted =
           std::max({1.0, std::ceil(disp / o_.max_step), std::ceil(angle / o_.max_angle_step)});
-      if (static_cast<double>(report_.states_checked) + wanted > kMaxStates) {
-        add(c_.t[i], "collision", "",
-            fmt::format("not checked from t = {} s on: the plan needs more than {:g} checked "
-                        "states (--max-step and --max-angle-step set the resolution)",
-                        c_.t[i], kMaxStates));
-        break;
-      }
       if (!(wanted <= kMaxStatesPerInterval)) {
         add(c_.t[i], "collision", "",
             fmt::format("not checked: between t = {} s and {} s a point moves {:.3g} m and a joint "
@@ -702,6 +695,13 @@ class Verifier {
                         c_.t[i], c_.t[i + 1], disp, angle, kMaxStatesPerInterval));
         std::swap(da, db);
         continue;
+      }
+      if (static_cast<double>(report_.states_checked) + wanted > kMaxStates) {
+        add(c_.t[i], "collision", "",
+            fmt::format("not checked from t = {} s on: the plan needs more than {:g} checked "
+                        "states (--max-step and --max-angle-step set the resolution)",
+                        c_.t[i], kMaxStates));
+        break;
       }
       const int steps = static_cast<int>(wanted);
       for (Pair& pr : pairs) {

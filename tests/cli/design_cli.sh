@@ -12,7 +12,7 @@ grep -q "<svg" "$TMP/arch.svg" || fail "picture is not an SVG"
 # Usage errors and bad input: exit code 2 with a one-line message naming the problem.
 expect_exit 2 "unknown|generator" -- "$BIN" generate castle
 expect_exit 2 "span" -- "$BIN" generate arch --param span=-4
-expect_exit 2 "not a number" -- "$BIN" generate arch --param span=abc
+expect_exit 2 "'abc' is not a finite number" -- "$BIN" generate arch --param span=abc
 expect_exit 2 "" -- "$BIN" inspect
 expect_exit 2 "missing.json" -- "$BIN" inspect "$TMP/missing.json"
 head -c 300 "$TMP/arch.json" > "$TMP/truncated.json"

@@ -741,5 +741,37 @@ TEST(SampleFilesTest, AllFormatsDescribeTheSameStack) {
   expectStackedBoxes(compas_design, "0", "1");
 }
 
+// Issue 18: inputs that passed the loaders and failed later (every JSON writer on a non-UTF-8
+// id, the stability LP on a part scaled by 1e100) or crashed a parser (nesting); messages that
+// repeated a 100000-digit number.
+TEST(IoRobustness, RefusesWhatLaterStagesCannotUse) {
+  {
+    std::string obj = stackedBoxesObj();
+    obj.replace(obj.find("o bottom"), 8, "o bottom\xff\xfe");
+    const Failure f = errorOf(obj, "latin1.obj");
+    EXPECT_EQ(f.where, "line 3");
+    EXPECT_TRUE(contains(f.what, "the object name is not UTF-8 text")) << f.what;
+  }
+  {
+    json doc =
+        json::parse(designToJson(generateDesign("wall", {{"bricks", 2}, {"courses", 1}}, 1)));
+    for (json& v : doc["parts"][1]["vertices"])
+      for (json& x : v) x = x.get<double>() * 1e100;
+    const Failure f = errorOf(doc.dump(), "huge.json");
+    EXPECT_EQ(f.where, "/parts/1/vertices/0");
+    EXPECT_TRUE(contains(f.what, "more than 10000 m from the origin")) << f.what;
+  }
+  {
+    const Failure f = errorOf(std::string(100000, '[') + std::string(100000, ']'), "deep.json");
+    EXPECT_EQ(f.where, "line 1, column 129");
+    EXPECT_TRUE(contains(f.what, "nested deeper than 128 levels")) << f.what;
+  }
+  {
+    const Failure f = errorOf("{\"format\": 1" + std::string(100000, '0') + "}", "long.json");
+    EXPECT_LT(f.what.size(), 200u) << f.what.substr(0, 300);
+    EXPECT_TRUE(contains(f.what, "(100001 bytes)")) << f.what;
+  }
+}
+
 }  // namespace
 }  // namespace baustelle

@@ -283,5 +283,24 @@ TEST(PddlParser, MissingFileIsAnInputError) {
   EXPECT_THROW(parseDomainFile("/nonexistent/domain.pddl"), InputError);
 }
 
+// Issue 18: a precondition of 30000 nested (and ...) overflowed the formula parser's stack;
+// symbols go into plan files (JSON), so they must be UTF-8; a device is not a domain file.
+TEST(PddlParser, DeepNestingNonUtf8AndDevicesAreInputErrors) {
+  std::string deep;
+  for (int i = 0; i < 30000; ++i) deep += "(and ";
+  deep += "(p ?x)" + std::string(30000, ')');
+  const std::string text = replaced(kGood, "(and (p ?x)", deep + " (and (p ?x)");
+  const InputError e = domainError(text);
+  EXPECT_NE(std::string(e.what()).find("lists nested deeper than 128 levels"), std::string::npos)
+      << e.what();
+  EXPECT_EQ(domainError("(define (domain d\xff))").where(), "line 1, column 18");
+  try {
+    parseDomainFile("/dev/zero");
+    ADD_FAILURE() << "/dev/zero read as a domain";
+  } catch (const InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("not a regular file"), std::string::npos) << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace baustelle::logic

@@ -45,6 +45,7 @@ Header smallHeader() {
   h.site.stock = {{"A", {0.1, 0.2, 0.3, 1, 0, 0, 0}}, {"B", {1.0 / 3, 0, 0, 0, 1, 0, 0}}};
   h.options = {{"psi", "neighbors"}, {"n_max", 1}};
   h.seed = 42;
+  h.domain = DomainRecord{"d.pddl", fnv1a64("(define (domain d))"), "(define (domain d))"};
   return h;
 }
 
@@ -96,6 +97,7 @@ TEST(PlanIo, WrittenAndReadBackIsTheSameText) {
   EXPECT_EQ(back.subgoals[0].attemptsOf(BoundKind::kPose).restarts, 2);
   EXPECT_EQ(back.header.robots, p.header.robots);
   EXPECT_EQ(back.header.site, p.header.site);
+  EXPECT_EQ(back.header.domain, p.header.domain);
   EXPECT_EQ(back.status.planner_state.failures[0].retry_at, 7);
   EXPECT_EQ(back.header.design.origin->params.at("bricks"), 2.0);
   EXPECT_EQ(back.trajectory.q[kMobile][3], p.trajectory.q[kMobile][3]);  // to the last bit
@@ -202,6 +204,12 @@ TEST(PlanIo, EveryBadFieldIsAnInputErrorAtItsPlace) {
   EXPECT_EQ(errorAt([](json& j) { j["planner_state"]["failures"][0]["retry_at"] = -2; }),
             "/planner_state/failures/0/retry_at");
   EXPECT_EQ(errorAt([](json& j) { j["statistics"].erase("n_h"); }), "/statistics");
+  // The domain record is optional (plans written before it still read); when there, its text
+  // must have its hash.
+  EXPECT_EQ(errorAt([](json& j) { j.erase("domain"); }), "accepted");
+  EXPECT_EQ(errorAt([](json& j) { j["domain"]["text"] = "(define (domain e))"; }), "/domain/hash");
+  EXPECT_EQ(errorAt([](json& j) { j["domain"]["text"] = 3; }), "/domain/text");
+  EXPECT_EQ(errorAt([](json& j) { j["site"]["part_scale"] = 1e-320; }), "/site/part_scale");
 }
 
 TEST(PlanIo, UnreadableFilesNameTheFileAndThePlace) {

@@ -7,6 +7,7 @@
 
 #include "core/error.hpp"
 #include "komo/bounds.hpp"
+#include "logic/pddl_parser.hpp"
 #include "motion/rrt.hpp"
 #include "planner/candidates.hpp"
 #include "planner/failure_memory.hpp"
@@ -358,6 +359,66 @@ TEST(Options, JsonRoundTripAndValidation) {
   bad = toJson(o);
   bad["psi"] = 3;
   EXPECT_THROW(optionsFromJson(bad, "p.json"), InputError);
+}
+
+// Issue 18: options that a plan file or the CLI may carry but no run can afford (n_t = 100000
+// took 1.7 GB in 10 s), and JSON types that nlohmann would silently convert (2.5 -> 2).
+TEST(Options, BoundsKeepARunFiniteAndTypesAreExact) {
+  auto whereOf = [](const char* key, const nlohmann::json& value) {
+    nlohmann::json j = toJson(PlannerOptions{});
+    j[key] = value;
+    try {
+      optionsFromJson(j, "p.json");
+    } catch (const InputError& e) {
+      return e.where() + ": " + e.what();
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(whereOf("n_t", 100000).find("--n-t: 100000: must be between 2 and 500"),
+            std::string::npos);
+  EXPECT_NE(whereOf("n_t", 2.5).find("/options/n_t: expected an integer"), std::string::npos);
+  EXPECT_NE(whereOf("n_t", 1e300).find("expected an integer"), std::string::npos);
+  EXPECT_NE(whereOf("n_t", "20").find("expected an integer, got string"), std::string::npos);
+  EXPECT_NE(whereOf("expansions", -1).find("/options/expansions"), std::string::npos);
+  EXPECT_NE(whereOf("rrt_resolution", 1e-12).find("--rrt-resolution"), std::string::npos);
+  EXPECT_NE(whereOf("part_scale", 1e-320).find("--part-scale"), std::string::npos);
+  EXPECT_NE(whereOf("rrt", 1).find("expected true or false"), std::string::npos);
+  EXPECT_EQ(whereOf("n_t", 500), "accepted");
+}
+
+// A domain with an action the geometry cannot execute is refused where the action stands
+// ("skeleton action 3: no part" before, without file or place).
+TEST(SkeletonSource, RefusesADomainActionThePlannerCannotExecute) {
+  const std::string domain_text = R"((define (domain d)
+  (:requirements :strips :typing)
+  (:types crane mobile - robot part)
+  (:predicates (instock ?p - part) (free ?r - robot) (holds ?r - robot ?p - part)
+               (lifted ?p - part) (placed ?p - part) (ground ?p - part) (neighbor ?p ?q - part))
+  (:action place
+    :parameters (?m - mobile ?p - part)
+    :precondition (instock ?p)
+    :effect (placed ?p))
+  (:action teleport
+    :parameters (?p - part)
+    :precondition (instock ?p)
+    :effect (placed ?p)))
+)";
+  Design design;
+  Part part;
+  part.id = "P0";
+  design.parts.push_back(part);
+  design.neighbours.resize(1);
+  const logic::Domain domain = logic::parseDomain(domain_text, "teleport.pddl");
+  try {
+    SkeletonSource source(design, domain);
+    FAIL() << "accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "teleport.pddl");
+    EXPECT_EQ(e.where(), "line 10, column 12");
+    EXPECT_NE(std::string(e.what()).find("action 'teleport' is not one the robots can execute"),
+              std::string::npos)
+        << e.what();
+  }
 }
 
 }  // namespace

@@ -12,6 +12,7 @@ option(BAUSTELLE_BUILD_TESTS "Build the unit tests" ON)
 option(BAUSTELLE_BUILD_BENCH "Build the benchmarks" ON)
 option(BAUSTELLE_BUILD_CLI "Build the baustelle CLI and its end-to-end tests" ON)
 option(BAUSTELLE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(BAUSTELLE_FUZZ "Build the libFuzzer harnesses (clang; the fuzz preset, fuzz/README.md)" OFF)
 
 add_compile_options(-Wall -Wextra)
 if(BAUSTELLE_WERROR)
@@ -20,6 +21,12 @@ endif()
 if(BAUSTELLE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+
+if(BAUSTELLE_FUZZ)
+  # Coverage for libFuzzer in every library; each harness links the fuzzer's main (fuzz/).
+  add_compile_options(-fsanitize=fuzzer-no-link,address -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address)
 endif()
 
 include(cmake/Dependencies.cmake)
@@ -44,6 +51,7 @@ endforeach()
 if(BAUSTELLE_BUILD_CLI)
   add_subdirectory(src/cli)
 endif()
+add_subdirectory(fuzz)
 
 if(BAUSTELLE_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)

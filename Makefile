@@ -1,9 +1,10 @@
 # Baustelle's front door. `make demo` runs the main job; `make test` runs every test.
-.PHONY: all deps build test asan demo bench format clean
+.PHONY: all deps build test asan fuzz demo bench format clean
 
 JOBS ?= $(shell nproc)
 BIN := build/bin/baustelle
 OUT ?= out
+FUZZ_SECONDS ?= 60
 
 all: build
 
@@ -22,6 +23,10 @@ asan: deps
 	@cmake --build build-asan -j $(JOBS)
 	@ctest --preset asan -j $(JOBS)
 
+# libFuzzer harnesses of every input format (clang, ASan; fuzz/README.md), FUZZ_SECONDS each.
+fuzz: deps
+	@JOBS=$(JOBS) bash scripts/fuzz.sh $(FUZZ_SECONDS)
+
 demo: build
 	@bash scripts/demo.sh $(BIN) $(OUT)
 
@@ -32,4 +37,4 @@ format:
 	@git ls-files '*.cpp' '*.hpp' | xargs clang-format -i
 
 clean:
-	rm -rf build build-debug build-asan
+	rm -rf build build-debug build-asan build-fuzz

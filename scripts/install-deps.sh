@@ -4,6 +4,7 @@
 set -euo pipefail
 packages=(
   build-essential cmake ninja-build pkg-config clang-format
+  clang libclang-rt-14-dev  # make fuzz: libFuzzer and ASan for clang
   libeigen3-dev libompl-dev libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
   libfcl-dev libccd-dev libbullet-dev libqhull-dev libsuitesparse-dev
   coinor-libclp-dev coinor-libipopt-dev libglpk-dev

@@ -264,7 +264,10 @@ ParamValues resolve(const std::string& generator, const std::vector<ParamInfo>& 
                     const GeneratorParams& given) {
   std::map<std::string, double> values;
   for (const ParamInfo& info : infos) values[info.name] = info.default_value;
-  for (const auto& [name, value] : given) {
+  for (const auto& given_param : given) {
+    // Not a structured binding: clang 14 (the fuzz build) cannot capture one in the lambda.
+    const std::string& name = given_param.first;
+    const double value = given_param.second;
     auto it = std::find_if(infos.begin(), infos.end(),
                            [&](const ParamInfo& i) { return i.name == name; });
     if (it == infos.end()) {

@@ -426,7 +426,6 @@ class Epa {
   std::array<HorizonEdge, kMaxEpaVertices> horizon_;
   std::array<int, kMaxEpaFaces> removed_;
   int num_horizon_ = 0, num_removed_ = 0;
-  bool overflow_ = false;
 };
 
 int Epa::newFace(int i, int j, int k) {

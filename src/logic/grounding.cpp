@@ -247,6 +247,14 @@ class Grounder {
   const Domain& d_;
   const Problem& p_;
   GroundingOptions opt_;
+  std::size_t bindings_ = 0;
+  /// One more binding of a variable (declared at loc); InputError past opt_.max_bindings.
+  void countBinding(SourceLocation loc) {
+    if (++bindings_ > opt_.max_bindings)
+      domainError(loc, "grounding takes more than " + std::to_string(opt_.max_bindings) +
+                           " bindings of variables to objects: fewer parameters or quantified "
+                           "variables, or fewer parts");
+  }
   std::string problem_file_;
 
   std::unordered_map<std::string, int> type_id_;
@@ -519,6 +527,7 @@ void Grounder::enumerate(const std::vector<TypedName>& vars, std::size_t first, 
   }
   const int type = typeId(vars[i].type, vars[i].loc, false, "");
   for (int o : objs_of_type_[type]) {
+    countBinding(vars[i].loc);
     scope_[slot0 + i].object = o;
     bool stop = false;
     enumerate(vars, i + 1, slot0, [&] {
@@ -715,6 +724,7 @@ void Grounder::groundActions() {
         return;
       }
       for (int o : objs_of_type_[types[i]]) {
+        countBinding(schema.parameters[i].loc);
         scope_[i].object = o;
         if (passes(i + 1)) bind(i + 1);
       }

@@ -38,6 +38,11 @@ struct GroundingOptions {
   /// Cap on the literals of one action's precondition (or of the goal) in conjunctive normal
   /// form. Distributing a disjunction of conjunctions can blow up; past the cap grounding throws.
   std::size_t max_cnf_literals = 200000;
+  /// Cap on the bindings of variables to objects in all (action parameters and quantified
+  /// variables): grounding is exponential in them, so a domain with six part parameters would run
+  /// for years on the pavilion's 376 parts. The shipped domain needs about 150000 there; past the
+  /// cap grounding throws InputError at the action or quantifier.
+  std::size_t max_bindings = 100'000'000;
 };
 
 /// The grounded planning task. Index ranges are CSR: the items of action a are

@@ -142,6 +142,9 @@ std::vector<SExpr> readSExprs(std::string_view text, const std::string& file) {
 
 enum class Section { kDomain, kProblem };
 
+/// Variables of one parameter list, predicate or quantifier at most (the shipped domain has 3).
+constexpr std::size_t kMaxVariables = 16;
+
 class Parser {
  public:
   Parser(std::string file, Domain& domain) : file_(std::move(file)), d_(domain) {}
@@ -240,6 +243,11 @@ std::vector<TypedName> Parser::typedList(const std::vector<SExpr>& items, std::s
     }
     ++pending;
   }
+  // Grounding binds every variable of a list to every object of its type (exponential in their
+  // number) and recurses once per variable.
+  if (kind == ListKind::kVariables && out.size() > kMaxVariables)
+    error(out[kMaxVariables].loc,
+          "more than " + std::to_string(kMaxVariables) + " variables in one list");
   return out;
 }
 

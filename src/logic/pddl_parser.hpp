@@ -7,6 +7,9 @@
 // requirement: '-' needs :typing, not needs :negative-preconditions, or/imply
 // :disjunctive-preconditions, exists/forall :existential-/:universal-preconditions, = :equality),
 // declared types, predicates, constants and objects, arities and argument types, bound variables.
+// Bounded (so that no file makes the parser or the grounding overflow its stack): lists nest at
+// most 128 deep, a parameter list, predicate or quantifier has at most 16 variables; the text
+// must be UTF-8 (its names go into plan files).
 
 #include <string>
 #include <string_view>

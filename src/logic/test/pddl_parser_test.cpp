@@ -302,5 +302,40 @@ TEST(PddlParser, DeepNestingNonUtf8AndDevicesAreInputErrors) {
   }
 }
 
+// Grounding is exponential in the variables of an action: bounded per list (the parser) and in
+// all (GroundingOptions::max_bindings), so that a domain cannot make `plan` run for years.
+TEST(PddlParser, VariablesAndBindingsAreBounded) {
+  std::string many;
+  for (int i = 0; i < 17; ++i) many += " ?v" + std::to_string(i);
+  const std::string seventeen = replaced(kGood, "(p ?x - part)", "(p ?x - part) (r" + many + ")");
+  EXPECT_NE(std::string(domainError(seventeen).what()).find("more than 16 variables"),
+            std::string::npos);
+
+  const std::string six_parts = R"((define (domain d)
+  (:requirements :strips :typing)
+  (:types crane mobile - robot part)
+  (:predicates (instock ?p - part) (free ?r - robot) (holds ?r - robot ?p - part)
+               (lifted ?p - part) (placed ?p - part) (ground ?p - part) (neighbor ?p ?q - part))
+  (:action place6
+    :parameters (?a ?b ?c ?d ?e ?f - part)
+    :precondition (placed ?a)
+    :effect (placed ?f))))";
+  const Domain domain = parseDomain(six_parts, "six.pddl");
+  ConstructionSpec spec;
+  spec.parts = indexedPartNames(376);
+  spec.ground = {0};
+  GroundingOptions options;
+  options.max_bindings = 100000;
+  try {
+    groundTask(domain, constructionProblem(spec), options);
+    FAIL() << "376^6 bindings grounded";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), "six.pddl");
+    EXPECT_NE(std::string(e.what()).find("grounding takes more than 100000 bindings"),
+              std::string::npos)
+        << e.what();
+  }
+}
+
 }  // namespace
 }  // namespace baustelle::logic

@@ -203,6 +203,7 @@ void addPlanCommand(CLI::App& app, int* exit_code) {
       if (a->out.empty() && a->resume.empty())
         throw InputError("--out", "", "required (or --resume PLAN to continue that file)");
       const std::string out = a->out.empty() ? a->resume : a->out;
+      requireWritable(out);  // before planning, not after the first subgoal
       const std::optional<PsiKind> psi = parsePsiKind(a->psi);
       if (!psi)
         throw InputError("--psi", a->psi, "unknown (use neighbors, statics, equilibrium or none)");

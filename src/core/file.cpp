@@ -178,7 +178,7 @@ bool isInsideFolder(const std::string& path, const std::string& folder) {
   return !rel.empty() && *rel.begin() != "..";
 }
 
-void writeFileAtomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
+void requireWritable(const std::string& path) {
   const fs::path target(path);
   std::error_code ec;
   if (path.empty()) cannotWrite(path, "no file name");
@@ -186,6 +186,14 @@ void writeFileAtomically(const std::string& path, const std::function<void(std::
   // The rename would replace a device or a FIFO (/dev/null) by a regular file.
   if (struct stat st{}; ::stat(path.c_str(), &st) == 0 && !S_ISREG(st.st_mode))
     cannotWrite(path, fmt::format("not a regular file (it is {})", fileKind(st.st_mode)));
+  const fs::path dir = target.has_parent_path() ? target.parent_path() : fs::path(".");
+  if (!fs::is_directory(dir, ec)) cannotWrite(path, "no such folder");
+}
+
+void writeFileAtomically(const std::string& path, const std::function<void(std::ostream&)>& write) {
+  const fs::path target(path);
+  std::error_code ec;
+  requireWritable(path);
   removeStaleTemps(target);
   const fs::path temp = (target.has_parent_path() ? target.parent_path() : fs::path(".")) /
                         fmt::format("{}{}", tempPrefix(target), ::getpid());

@@ -39,6 +39,11 @@ bool isInsideFolder(const std::string& path, const std::string& folder);
 /// exists) are removed first.
 void writeFileAtomically(const std::string& path, std::string_view bytes);
 
+/// Throws what writeFileAtomically(path, ...) would throw before writing a byte (no file name, a
+/// directory, a device or FIFO, a missing folder): for a command that writes only after a long
+/// computation.
+void requireWritable(const std::string& path);
+
 /// The same for an output too large to hold in memory: write(out) streams it into the temporary
 /// file. An exception from write removes the temporary file and is rethrown.
 void writeFileAtomically(const std::string& path, const std::function<void(std::ostream&)>& write);

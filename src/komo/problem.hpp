@@ -55,117 +55,84 @@
 // Reference: M. Toussaint, "Newton methods for k-order Markov Constrained Motion Problems",
 // arXiv:1407.0414, 2014; M. Toussaint et al., "Differentiable Physics and Stable Modes for
 // Tool-Use and Manipulation Planning", RSS 2018.
+//
+// Code: the structure (slices, modes, objectives, pattern, bounds) is a KomoModel
+// (komo/model.hpp, built by komo/model.cpp and the per-feature builders of komo/objectives.cpp),
+// the scratch of an evaluation a KomoWorkspace (komo/workspace.hpp), the features free functions
+// over the two (komo/features.hpp). KomoProblem binds one of each with the state a solve changes.
 
-#include <array>
 #include <string>
 #include <vector>
 
 #include <Eigen/Core>
 
+#include "komo/features.hpp"
+#include "komo/model.hpp"
 #include "komo/scene.hpp"
 #include "komo/skeleton.hpp"
+#include "komo/workspace.hpp"
 #include "optim/nlp.hpp"
-#include "robot/data.hpp"
 
 namespace baustelle::komo {
 
-/// Which NLP a problem is (DESIGN.md 4): P_pose's place slices, P_seq's switch configurations or
-/// P_full's n_t slices per phase (P_RRT's paths and its smoothing live on P_full's grid). Which
-/// bound produced a result is a BoundKind (komo/bound.hpp).
-enum class ProblemKind { kPose, kSequence, kFull };
-/// "pose", "seq", "full".
-const char* problemName(ProblemKind kind);
-
-/// Weights, margins and discretisation of the KOMO problems. Distances in m.
-struct KomoOptions {
-  int slices_per_phase = 20;     ///< n_t of P_full (P_seq always uses 1)
-  double phase_duration = 4.0;   ///< s, duration T of every phase (sets the time stamps)
-  double robot_margin = 0.1;     ///< robot bodies keep this from everything else
-  double part_margin = 0.1;      ///< held parts keep this from the static world and each other
-  double lift_margin = 0.3;      ///< postLift: lowest point of the part above the ground
-  double handover_margin = 0.2;  ///< preHandover: lowest point above the target's top
-  double step_weight = 0.1;      ///< P_seq cost weight of q(t) - q(t-1)
-  /// P_full cost weight of the second difference, scaled by n_t^1.5 so that a phase's cost is
-  /// comparable to P_seq's step cost for the same motion.
-  double acceleration_weight = 0.1;
-  double pose_weight = 0.1;      ///< P_pose cost weight of q_mobile - q_mobile(start)
-  bool velocity_limits = false;  ///< P_full: enforce the models' joint velocity limits
-  /// P_full: two slices before a robot attaches a part and one slice after it releases it, its
-  /// tool stands this far back from the grasp along its approach axis (pre-grasp and retreat
-  /// poses, m), so the final approach and the retreat are straight; 0 disables them.
-  double approach_distance = 0.15;
-  /// The crane's touch is a face contact (its tool frame on the part's top face in the stock,
-  /// its z axis along the face normal, at least this far inside the face's edges, m): a hook
-  /// lifts from above. The mobile robot's touch is the signed distance (file comment).
-  double crane_face_inset = 0.05;
-  /// P_full: collision samples per slice interval (joints interpolated linearly between slices,
-  /// as the re-check does): 1 = at the slices only, 2 = also halfway, 3 = at thirds, ... More
-  /// samples leave fewer corners for a fast motion to cut between slices; cost grows linearly.
-  int collision_substeps = 2;
-  /// P_full: the same for the cross group (robot vs robot, held parts vs robots), which is cheap
-  /// and meets the fastest relative motions (the crane's hook sweeps metres per slice).
-  int cross_substeps = 4;
-};
-
-/// The mode of a skeleton part at one slice.
-enum class PartMode { kStock, kHeldByCrane, kHeldByMobile, kPlaced };
-
-/// A grasp variable: part, holder robot and its nominal rotation.
-struct GraspInfo {
-  int part = -1;
-  int robot = kCrane;
-  Mat3 R0 = Mat3::Identity();
-};
-
-/// The KOMO NLP (file comment). Keeps references to the scene (which must outlive it).
+/// The KOMO NLP (file comment): a KomoModel, the grasp nominals and bounds, and a workspace.
+/// Keeps references to the scene (which must outlive it).
 class KomoProblem final : public NlpProblem {
  public:
   KomoProblem(const Scene& scene, const Skeleton& skeleton, const StartState& start,
               ProblemKind kind, const KomoOptions& options = {});
 
-  const NlpStructure& structure() const override { return structure_; }
+  const NlpStructure& structure() const override { return model_.structure(); }
   NlpBounds bounds() const override { return bounds_; }
   void evaluate(const Eigen::VectorXd& x, NlpEvaluation& out) override;
 
-  // --- layout -----------------------------------------------------------------------------
-  ProblemKind kind() const { return kind_; }
-  const Scene& scene() const { return scene_; }
-  const Skeleton& skeleton() const { return skeleton_; }
-  const StartState& start() const { return start_; }
-  const KomoOptions& options() const { return options_; }
-  const std::vector<PartSchedule>& schedule() const { return schedule_; }
-  /// Slices are 0..numSlices()-1; for P_seq/P_full slice 0 is the fixed start.
-  int numSlices() const { return static_cast<int>(slices_.size()); }
-  /// Slice at which action k ends (P_pose: the slice of a place action, else -1).
-  int actionSlice(int k) const { return action_slice_[k]; }
-  /// Time stamp of a slice in s.
-  double sliceTime(int slice) const { return slices_[slice].time; }
-  /// Whether robot takes part at slice (P_pose: the crane does not).
-  bool present(int slice, int robot) const { return slices_[slice].present[robot]; }
-  /// Offset of q(slice, robot) in x, or -1 when fixed (the start) or absent.
-  int qOffset(int slice, int robot) const { return slices_[slice].q_offset[robot]; }
-  int numGrasps() const { return static_cast<int>(grasps_.size()); }
-  const GraspInfo& grasp(int g) const { return grasps_[g]; }
-  int graspOffset(int g) const { return grasp_offset_ + 6 * g; }
-  /// Mode of scheduled part i (index into schedule()) at slice, and its grasp when held (-1).
-  PartMode partMode(int slice, int i) const { return slices_[slice].mode[i]; }
-  int partGrasp(int slice, int i) const { return slices_[slice].grasp[i]; }
-  /// Index into schedule() of a design part, or -1.
-  int scheduleIndex(int part) const;
+  const KomoModel& model() const { return model_; }
 
+  // --- layout (the model's) ---------------------------------------------------------------
+  ProblemKind kind() const { return model_.kind(); }
+  const Scene& scene() const { return model_.scene(); }
+  const Skeleton& skeleton() const { return model_.skeleton(); }
+  const StartState& start() const { return model_.start(); }
+  const KomoOptions& options() const { return model_.options(); }
+  const std::vector<PartSchedule>& schedule() const { return model_.schedule(); }
+  /// Slices are 0..numSlices()-1; for P_seq/P_full slice 0 is the fixed start.
+  int numSlices() const { return model_.numSlices(); }
+  /// Slice at which action k ends (P_pose: the slice of a place action, else -1).
+  int actionSlice(int k) const { return model_.actionSlice(k); }
+  /// Time stamp of a slice in s.
+  double sliceTime(int slice) const { return model_.sliceTime(slice); }
+  /// Whether robot takes part at slice (P_pose: the crane does not).
+  bool present(int slice, int robot) const { return model_.present(slice, robot); }
+  /// Offset of q(slice, robot) in x, or -1 when fixed (the start) or absent.
+  int qOffset(int slice, int robot) const { return model_.qOffset(slice, robot); }
+  int numGrasps() const { return model_.numGrasps(); }
+  const GraspInfo& grasp(int g) const { return model_.grasp(g); }
+  int graspOffset(int g) const { return model_.graspOffset(g); }
+  /// Mode of scheduled part i (index into schedule()) at slice, and its grasp when held (-1).
+  PartMode partMode(int slice, int i) const { return model_.partMode(slice, i); }
+  int partGrasp(int slice, int i) const { return model_.partGrasp(slice, i); }
+  /// Index into schedule() of a design part, or -1.
+  int scheduleIndex(int part) const { return model_.scheduleIndex(part); }
+
+  // --- state a solve changes --------------------------------------------------------------
   /// Fixes every grasp variable at its value in x (bounds lower = upper), e.g. to re-plan motions
   /// for decided grasps; touch is then constant. The pattern does not change.
   void fixGrasps(const Eigen::VectorXd& x);
   /// Sets the nominal rotation R0 of grasp g (the pattern does not change).
-  void setGraspNominal(int g, const Mat3& R0) { grasps_[g].R0 = R0; }
+  void setGraspNominal(int g, const Mat3& R0) { grasp_R0_[g] = R0; }
+  const Mat3& graspNominal(int g) const { return grasp_R0_[g]; }
   /// Moves every grasp's rotation into its nominal: R0 <- R0 exp(w), w <- 0 in x (same poses).
   void recentreGrasps(Eigen::VectorXd& x);
 
   // --- reading a point --------------------------------------------------------------------
   /// q of robot at slice (the start for fixed slices).
-  Eigen::VectorXd configuration(const Eigen::VectorXd& x, int slice, int robot) const;
+  Eigen::VectorXd configuration(const Eigen::VectorXd& x, int slice, int robot) const {
+    return model_.configuration(x, slice, robot);
+  }
   /// Writes q of robot at slice into x (no-op for fixed slices).
-  void setConfiguration(Eigen::VectorXd& x, int slice, int robot, const Eigen::VectorXd& q) const;
+  void setConfiguration(Eigen::VectorXd& x, int slice, int robot, const Eigen::VectorXd& q) const {
+    model_.setConfiguration(x, slice, robot, q);
+  }
   /// X_HP of grasp g at x.
   Pose graspPose(const Eigen::VectorXd& x, int g) const;
   /// Writes grasp g = X_HP into x with w relative to the current nominal (R0 unchanged).
@@ -182,179 +149,21 @@ class KomoProblem final : public NlpProblem {
   std::vector<Violation> violations(const Eigen::VectorXd& x, double tolerance);
 
   /// Where one objective's rows sit, for per-feature tests and diagnostics.
-  struct ObjectiveRows {
-    std::string name;
-    int block = 0;  ///< 0 residuals, 1 equalities, 2 inequalities
-    int row0 = 0, rows = 0;
-  };
-  std::vector<ObjectiveRows> objectiveRows() const;
+  using ObjectiveRows = KomoModel::ObjectiveRows;
+  std::vector<ObjectiveRows> objectiveRows() const { return model_.objectiveRows(); }
   /// Number of objectives (features instantiated over time), for diagnostics.
-  int numObjectives() const { return static_cast<int>(objectives_.size()); }
+  int numObjectives() const { return model_.numObjectives(); }
 
  private:
-  enum class Type {
-    kCostStep,
-    kCostAcceleration,
-    kCostPose,
-    kTouch,
-    kTouchFace,
-    kTouchFaceInside,
-    kPoseEquality,
-    kZeroVelocity,
-    kAbove,
-    kFootprint,
-    kCollisionStatic,  ///< robot (robot) or held part (held >= 0) vs the static world
-    kCollisionCross,
-    kVelocityLimit,
-  };
-  enum class Block { kResidual, kEquality, kInequality };
-  struct ColBlock {
-    int offset = 0;  ///< first column in x
-    int size = 0;
-  };
-  /// One side of a pose equality: a held part (grasp >= 0), a robot's tool frame (tool_robot
-  /// >= 0, no grasp) or a fixed pose.
-  struct PoseSide {
-    int grasp = -1;
-    int tool_robot = -1;
-    Vec3 offset_H = Vec3::Zero();  ///< held part (tool) shifted by this in H (approach poses)
-    Pose X_W = Pose::Identity();
-  };
-  struct Objective {
-    Type type = Type::kCostStep;
-    Block block = Block::kResidual;
-    std::string name;
-    int slice = 0, robot = 0, grasp = -1, sched = -1;
-    int sub = 0;  ///< collisions at substep sub of the interval (slice, slice + 1); 0 = at slice
-    int rows = 0, row0 = 0, value0 = 0;
-    std::vector<ColBlock> cols;
-    int num_cols = 0;
-    /// Diagonal features (costs and velocities on q): row r depends only on column
-    /// r / (rows / size) of each block, so the pattern holds one entry per row and block.
-    bool diagonal = false;
-    double weight = 1.0, margin = 0.0, z_ref = 0.0;
-    PoseSide lhs, rhs;
-    std::vector<Eigen::Vector3d> halfplanes;  ///< (a_x, a_y, b): a . p_xy <= b
-    /// Face contact (crane touch), in P: outward normal, centroid, in-plane outward edge normals
-    /// m_k with offsets m_k . v_k minus the inset.
-    Vec3 face_n = Vec3::UnitZ(), face_c = Vec3::Zero();
-    std::vector<Vec3> edge_m;
-    std::vector<double> edge_b;
-    Eigen::MatrixXd J;      ///< rows x num_cols scratch
-    Eigen::VectorXd value;  ///< rows scratch
-    std::string worst;      ///< worst pair (collisions, when diagnosing)
-  };
-  struct SliceInfo {
-    double time = 0;
-    std::array<bool, kNumRobots> present{{false, false}};
-    std::array<int, kNumRobots> q_offset{{-1, -1}};
-    std::vector<PartMode> mode;  ///< per scheduled part
-    std::vector<int> grasp;      ///< per scheduled part, -1 unless held
-    /// Per scheduled part: relaxation of (tool of robot r, part): 0 normal, 1 margin 0, 2 skip.
-    std::vector<std::array<char, kNumRobots>> tool_rule;
-    std::vector<char> ground_skip;  ///< per scheduled part, vs the ground: as tool_rule
-    std::vector<char> near_target;  ///< per scheduled part: held at its target (margin 0)
-  };
-  /// What a world point moves with, for its Jacobian.
-  struct Carrier {
-    int robot = -1;  ///< robot whose q moves it (-1: static)
-    int frame = -1;  ///< link/frame of that robot the point is fixed to
-    int grasp = -1;  ///< grasp variable (held parts)
-    int slice = 0;
-    int sub = 0;                   ///< at substep sub of (slice, slice + 1); 0 = at the slice
-    Vec3 offset_H = Vec3::Zero();  ///< grasp position offset in H (approach poses)
-  };
-  struct GraspState {
-    Vec3 p_HP = Vec3::Zero();
-    Mat3 R_HP = Mat3::Identity();
-    Mat3 Jr = Mat3::Identity();
-  };
-
-  void buildSlices();
-  void buildObjectives();
-  Objective& add(Type type, Block block, std::string name, int rows);
-  void addCols(Objective& o, int offset, int size);
-  void addSliceCols(Objective& o, int slice, int robot);
-  void addGraspCols(Objective& o, int g);
-  void finalise();
-
-  void computeKinematics(const Eigen::VectorXd& x);
-  void evaluateObjective(Objective& o, const Eigen::VectorXd& x);
-  void evalStep(Objective& o, const Eigen::VectorXd& x);
-  void evalAcceleration(Objective& o, const Eigen::VectorXd& x);
-  void evalPoseCost(Objective& o, const Eigen::VectorXd& x);
-  void evalTouch(Objective& o);
-  void evalTouchFace(Objective& o);
-  void evalTouchFaceInside(Objective& o);
-  void evalPoseEquality(Objective& o);
-  void evalZeroVelocity(Objective& o, const Eigen::VectorXd& x);
-  void evalAbove(Objective& o);
-  void evalFootprint(Objective& o);
-  void evalCollisionStatic(Objective& o);
-  void evalCollisionCross(Objective& o);
-  void evalVelocityLimit(Objective& o, const Eigen::VectorXd& x);
-
-  int localCol(const Objective& o, int offset) const;
-  /// J(row0..row0+C.rows()) += C * d(p_W)/dx for a point carried by c.
-  using Coeff = Eigen::Matrix<double, Eigen::Dynamic, 3, Eigen::RowMajor, 6, 3>;
-  void addPointJacobian(Objective& o, int row0, const Coeff& C, const Carrier& c, const Vec3& p_W);
-  /// J(row0..) += C * d(phi)/dx, phi the world rotation increment of carrier c's frame.
-  void addRotationJacobian(Objective& o, int row0, const Coeff& C, const Carrier& c);
-  /// World pose of the part of grasp g held at slice (FK of its holder times X_HP).
-  Pose graspWorldPose(int slice, int g, int sub = 0, const Vec3& offset_H = Vec3::Zero()) const;
-  Carrier graspCarrier(int slice, int g, int sub = 0) const;
-  const RobotData& dataAt(int robot, int slice, int sub) const {
-    return sub == 0 ? data_[robot][slice] : data_sub_[robot][slice * (substeps_ - 1) + sub - 1];
-  }
-  /// Margin factor of (tool of robot, scheduled part) at a slice or substep: 1 normal, 0 contact
-  /// allowed, < 0 skipped (held); and of (held part, ground).
-  double toolFactor(int slice, int sub, int sched, int robot) const;
-  /// 0 at a slice where held part sched is at its target, 1 otherwise (blended in between).
-  /// Margin factor from the rules of the slices around a sample (problem.cpp).
-  double blendedFactor(char rule_a, char rule_b, int sub) const;
-  /// min over the scheduled parts of targetFactor: the gripper's margin factor.
-  double mobileToolTargetFactor(int slice, int sub) const;
-  double targetFactor(int slice, int sub, int sched) const;
-  double groundFactor(int slice, int sub, int sched) const;
-  Eigen::Ref<const Eigen::VectorXd> q(const Eigen::VectorXd& x, int slice, int robot) const;
-  /// Accumulates (margin - d) and the gradient for one pair if d < margin.
-  void accumulatePair(Objective& o, double& g, const SignedDistance& d, double margin,
-                      const Carrier& a, const Carrier& b, const std::string* name_a,
-                      const std::string* name_b, double& worst);
-  Carrier heldCarrier(int slice, int sched, int sub = 0) const;
-  bool staticPartAt(int slice, int sched, Pose& X_WP) const;
-
-  const Scene& scene_;
-  Skeleton skeleton_;
-  StartState start_;
-  ProblemKind kind_;
-  KomoOptions options_;
-  std::vector<PartSchedule> schedule_;
-  std::vector<int> action_slice_;
-  std::vector<SliceInfo> slices_;
-  std::vector<GraspInfo> grasps_;
-  std::vector<int> grasp_of_action_;  ///< P_pose: grasp of each place action
-  int grasp_offset_ = 0;
-  std::vector<Objective> objectives_;
-  NlpStructure structure_;
+  KomoModel model_;
+  // Problem state, changed between solves on purpose. The nominal rotations R0 are the chart of
+  // the grasp variables (x holds w in R_HP = R0 exp(w)): the initialisation sets them and
+  // recentreGrasps moves them between restarts, so they give x its meaning and change an
+  // evaluation's result (not scratch), yet no pattern or objective depends on them (not
+  // structure). fixGrasps narrows the bounds, which start as the model's.
+  std::vector<Mat3> grasp_R0_;
   NlpBounds bounds_;
-
-  // Workspace, sized once.
-  std::array<std::vector<RobotData>, kNumRobots> data_;      ///< per robot, per slice
-  std::array<std::vector<RobotData>, kNumRobots> data_sub_;  ///< per robot, per substep
-  int substeps_ = 1;  ///< kinematic samples per slice interval (lcm of the two below)
-  int static_substeps_ = 1, cross_substeps_ = 1;
-  Eigen::VectorXd q_sub_;
-  std::vector<GraspState> grasp_state_;
-  std::vector<std::vector<Aabb>> body_box_;  ///< per robot, per body (current slice)
-  std::array<CollisionObject, 1> moving_;    ///< the one moving shape of a static-world query
-  CollisionWorkspace collision_workspace_;
-  std::vector<CollisionPair> pairs_;
-  std::array<Eigen::MatrixXd, kNumRobots> Jp_, J6_;  ///< per robot 3 x nq, 6 x nq scratch
-  bool diagnose_ = false;
-  std::vector<std::vector<std::string>> body_names_;  ///< per robot per body "crane hook"
-  std::vector<std::string> part_names_;               ///< per scheduled part
-  std::string ground_name_ = "ground";
+  KomoWorkspace workspace_;
 };
 
 }  // namespace baustelle::komo

@@ -6,6 +6,9 @@
 //     by Ipopt as a time ratio ours / Ipopt with both solvers' success. Prints a table and sets
 //     the numbers as counters. One iteration (it is a survey, not a micro benchmark).
 //   - BM_PoseBound / BM_SequenceBound / BM_FullBound: one mid-height part, repeated.
+//   - BM_PoseEvaluate / BM_SequenceEvaluate / BM_FullEvaluate: one evaluate() of the same part's
+//     NLP at its initialisation (kinematics, every feature and its Jacobian), the solvers' inner
+//     loop without the linear algebra.
 //   - BM_PavilionParts: the parts named in BAUSTELLE_BENCH_PARTS (ids, comma-separated), each
 //     with P_pose, P_seq and P_full and their reasons and worst violations (a diagnosis aid;
 //     skipped when the variable is unset).
@@ -277,5 +280,34 @@ BENCHMARK(BM_Bound<ProblemKind::kSequence>)
     ->Name("BM_SequenceBound")
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Bound<ProblemKind::kFull>)->Name("BM_FullBound")->Unit(benchmark::kMillisecond);
+
+template <ProblemKind kKind>
+void BM_Evaluate(benchmark::State& state) {
+  const World& w = pavilion();
+  const int part = w.design.indexOf("P201");
+  const Scene scene = sceneFor(part);
+  const Skeleton skeleton = sequentialSkeleton({part});
+  const StartState start = siteStartState(w.layout);
+  const KomoOptions options;
+  KomoProblem seq(scene, skeleton, start, ProblemKind::kSequence, options);
+  const Eigen::VectorXd x_seq = initialiseSequence(seq);
+  KomoProblem problem(scene, skeleton, start, kKind, options);
+  const Eigen::VectorXd x = kKind == ProblemKind::kPose ? initialisePose(problem)
+                            : kKind == ProblemKind::kSequence
+                                ? initialiseSequence(problem)
+                                : initialiseFull(problem, extractSolution(seq, x_seq));
+  NlpEvaluation e;
+  e.resize(problem.structure());
+  for (auto _ : state) {
+    problem.evaluate(x, e);
+    benchmark::DoNotOptimize(e.inequalities.data());
+  }
+  state.counters["objectives"] = problem.numObjectives();
+}
+BENCHMARK(BM_Evaluate<ProblemKind::kPose>)->Name("BM_PoseEvaluate")->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Evaluate<ProblemKind::kSequence>)
+    ->Name("BM_SequenceEvaluate")
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Evaluate<ProblemKind::kFull>)->Name("BM_FullEvaluate")->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "komo/features.hpp"
 #include "komo/so3.hpp"
 #include "robot/kinematics.hpp"
 

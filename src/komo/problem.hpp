@@ -66,7 +66,6 @@
 
 #include <Eigen/Core>
 
-#include "komo/features.hpp"
 #include "komo/model.hpp"
 #include "komo/scene.hpp"
 #include "komo/skeleton.hpp"

@@ -31,6 +31,7 @@ struct ObjectiveScratch {
   std::string worst;      ///< worst pair (collisions, when record_worst)
 };
 
+/// The scratch of evaluating one KomoModel (file comment).
 struct KomoWorkspace {
   /// Sizes every buffer for model.
   explicit KomoWorkspace(const KomoModel& model);

@@ -34,7 +34,7 @@ endif()
 # Modules in dependency order (STYLE.md): each depends only on those before it and declares
 # every module it includes from. The CLI and the
 # benchmarks link every one of them.
-set(BAUSTELLE_MODULES core geometry design robot plan site collision stability logic optim komo motion
+set(BAUSTELLE_MODULES core geometry design assembly robot plan site collision stability logic optim komo motion
                       planner verify report)
 foreach(module ${BAUSTELLE_MODULES})
   if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/src/${module}/CMakeLists.txt)

@@ -140,6 +140,26 @@ void addPlanCommand(CLI::App& app, int* exit_code) {
       ->capture_default_str();
   cmd->add_option("--part-scale", a->options.part_scale, "scale of the parts about their centroid")
       ->capture_default_str();
+  komo::KomoOptions& k = a->options.bound.komo;
+  cmd->add_option("--robot-margin", k.robot_margin, "m robot bodies in transit keep from everything")
+      ->capture_default_str();
+  cmd->add_option("--placing-margin", k.placing_margin,
+                  "m the mobile robot's bodies keep from the structure where it places a part")
+      ->capture_default_str();
+  cmd->add_option("--gripper-margin", k.gripper_margin,
+                  "m the mobile robot's gripper keeps from the other parts where it places one")
+      ->capture_default_str();
+  cmd->add_option("--part-margin", k.part_margin, "m held parts in transit keep from everything")
+      ->capture_default_str();
+  cmd->add_option("--contact-tolerance", k.contact_tolerance,
+                  "m of penetration allowed between a part and its interface partners")
+      ->capture_default_str();
+  cmd->add_option("--insertion-distance", k.insertion_distance,
+                  "m of straight insertion along the part's insertion direction (0: none)")
+      ->capture_default_str();
+  cmd->add_option("--insertion-slices", k.insertion_slices,
+                  "P_full slices of the place phase on the insertion line")
+      ->capture_default_str();
   cmd->add_option("--n-t", a->options.bound.komo.slices_per_phase, "P_full slices per phase")
       ->capture_default_str();
   cmd->add_option("--phase-duration", a->options.bound.komo.phase_duration,

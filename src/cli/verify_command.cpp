@@ -35,6 +35,7 @@ void addVerify(CLI::App& app, int* exit_code) {
     bool no_stability = false;
     bool quiet = false;
     double angle_deg = 0.1, max_angle_step_deg = 0.5;
+    std::vector<double> robustness_error = {5.0, 0.2};  // mm, degree
     verify::VerifyOptions options;
   };
   auto a = std::make_shared<Args>();
@@ -75,6 +76,20 @@ void addVerify(CLI::App& app, int* exit_code) {
                   "m: deeper overlaps are collisions")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--contact-tolerance", a->options.contact_tolerance,
+                  "m: penetration allowed between a part and its interface partners (default: "
+                  "the plan's contact_tolerance option)");
+  cmd->add_option("--robustness", a->options.robustness.samples,
+                  "replay every placement this many times with the robots' bases and joints off "
+                  "by --robustness-error (0: no robustness check)")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
+  cmd->add_option("--robustness-error", a->robustness_error,
+                  "mm and degree: the errors of the robustness replays")
+      ->expected(2)
+      ->capture_default_str();
+  cmd->add_option("--robustness-seed", a->options.robustness.seed, "seed of the robustness replays")
+      ->capture_default_str();
   cmd->add_option("--max-step", a->options.max_step,
                   "m: largest motion of any point between two checked states")
       ->capture_default_str()
@@ -94,6 +109,8 @@ void addVerify(CLI::App& app, int* exit_code) {
       options.stability = !a->no_stability;
       options.angle_tolerance = a->angle_deg * verify::kDegree;
       options.max_angle_step = a->max_angle_step_deg * verify::kDegree;
+      options.robustness.position_error = a->robustness_error[0] * 1e-3;
+      options.robustness.angle_error = a->robustness_error[1] * verify::kDegree;
       const verify::PlanContext plan = verify::loadPlan(a->plan, a->design, dataDir());
       const verify::VerifyReport report = verify::verifyPlan(plan, options);
       if (!a->json.empty()) {

@@ -189,11 +189,20 @@ double groundFactor(const KomoModel& m, int slice, int sub, int sched) {
   return blendedFactor(m, m.slice(slice).ground_skip[sched], next, sub);
 }
 
-/// 0 at a slice where held part sched is at its target, 1 otherwise (blended in between).
+/// The margin factor of held part sched near its target: 0 where it is at or being inserted
+/// into its target, placing_margin / part_margin where it comes to its insertion line, 1
+/// elsewhere (blended in between).
 double targetFactor(const KomoModel& m, int slice, int sub, int sched) {
-  // near_target is rule 1 (contact allowed) where set, rule 0 elsewhere.
-  const char next = sub == 0 ? 0 : m.slice(slice + 1).near_target[sched];
-  return blendedFactor(m, m.slice(slice).near_target[sched], next, sub);
+  const KomoOptions& o = m.options();
+  const auto factor = [&](char rule) {
+    if (rule == 1) return 0.0;
+    if (rule == 3) return o.part_margin > 0 ? std::min(1.0, o.placing_margin / o.part_margin) : 0.0;
+    return 1.0;
+  };
+  const double a = factor(m.slice(slice).near_target[sched]);
+  if (sub == 0) return a;
+  const double u = static_cast<double>(sub) / m.substeps();
+  return (1.0 - u) * a + u * factor(m.slice(slice + 1).near_target[sched]);
 }
 
 /// min over the scheduled parts of targetFactor: the gripper's margin factor.
@@ -443,9 +452,14 @@ void evalCollisionStatic(const KomoModel& m, KomoWorkspace& w, const Objective& 
   s.worst.clear();
   const Carrier none{};
   // One moving entity against the static world: BVH statics, scheduled parts at rest, ground.
+  // A held part (held >= 0, a design index) keeps partner_margin from the parts it touches at
+  // the targets (and the ground, for a ground part), margin from the rest.
   const auto againstStatic = [&](const Shape& shape, const Pose& X, const Carrier& c, double margin,
                                  int tool_robot, int self_sched, bool ground, double ground_margin,
-                                 const std::string* name) {
+                                 const std::string* name, int held, double partner_margin) {
+    const auto marginTo = [&](int part) {
+      return held >= 0 && part >= 0 && scene.touches(held, part) ? partner_margin : margin;
+    };
     const Aabb box = inflated(boundingBox(shape, X), margin);
     // The static world by the collision layer: every pair closer than the margin.
     w.moving[0].shape = shape;
@@ -457,20 +471,20 @@ void evalCollisionStatic(const KomoModel& m, KomoWorkspace& w, const Objective& 
     query.ground = false;
     collisionPairs(scene.collision, w.moving, scene.allowed, query, w.collision, w.pairs);
     for (const CollisionPair& pair : w.pairs)
-      accumulatePair(m, w, o, s, g, pair.sd, margin, c, none, name, &scene.statics[pair.id_b].name,
-                     worst);
+      accumulatePair(m, w, o, s, g, pair.sd, marginTo(scene.statics[pair.id_b].part), c, none, name,
+                     &scene.statics[pair.id_b].name, worst);
     for (int i = 0; i < ns; ++i) {
       if (i == self_sched) continue;
       Pose X_WP;
       if (!staticPartAt(m, t, i, X_WP)) continue;
-      double mi = margin;
+      double mi = marginTo(m.schedule()[i].part);
       if (tool_robot >= 0) {
         const double factor = toolFactor(m, t, o.sub, i, tool_robot);
         if (factor < 0) continue;
         mi *= factor;
       }
       const Shape& ps = scene.part_shape[m.schedule()[i].part];
-      if (!inflated(boundingBox(ps, X_WP), mi).overlaps(box)) continue;
+      if (!inflated(boundingBox(ps, X_WP), std::max(mi, 0.0)).overlaps(box)) continue;
       accumulatePair(m, w, o, s, g, signedDistance(shape, X, ps, X_WP), mi, c, none, name,
                      &scene.design->parts[m.schedule()[i].part].id, worst);
     }
@@ -485,20 +499,28 @@ void evalCollisionStatic(const KomoModel& m, KomoWorkspace& w, const Objective& 
     const RobotData& data = robotDataAt(m, w, r, t, o.sub);
     for (const int b : robot.moving_bodies) {
       const Carrier c{r, model.bodies[b].link, -1, t, o.sub};
-      // The gripper placing a part reaches between its placed neighbours: margin 0 there.
-      const double mb = r == kMobile && robot.is_tool_body[b]
-                            ? options.robot_margin * mobileToolTargetFactor(m, t, o.sub)
-                            : options.robot_margin;
+      // The mobile robot placing a part works close to the structure: its gripper reaches
+      // between the placed neighbours (margin 0), its other bodies keep placing_margin.
+      const double f = r == kMobile ? mobileToolTargetFactor(m, t, o.sub) : 1.0;
+      const double near = robot.is_tool_body[b] ? options.gripper_margin : options.placing_margin;
+      const double mb = options.robot_margin * f + (r == kMobile ? near : 0.0) * (1 - f);
       againstStatic(model.bodies[b].shape, data.X_WS[b], c, mb, robot.is_tool_body[b] ? r : -1, -1,
-                    !robot.ground_contact[b], options.robot_margin, &m.bodyName(r, b));
+                    !robot.ground_contact[b], options.robot_margin, &m.bodyName(r, b), -1, mb);
     }
   } else {
     const int i = o.sched;
     const Pose X_WP = graspWorldPose(m, w, t, o.grasp, o.sub);
+    const int part = m.schedule()[i].part;
     const double ground = groundFactor(m, t, o.sub, i);
-    const double margin = options.part_margin * targetFactor(m, t, o.sub, i);
-    againstStatic(scene.part_shape[m.schedule()[i].part], X_WP, heldCarrier(m, t, i, o.sub), margin,
-                  -1, i, ground >= 0, ground * margin, &m.heldName(i));
+    // Near the target the margin blends from part_margin to 0, and to -contact_tolerance for the
+    // interface partners (the part is flush against them at true size).
+    const double f = targetFactor(m, t, o.sub, i);
+    const double margin = options.part_margin * f;
+    const double partner = margin - (1 - f) * options.contact_tolerance;
+    const double ground_margin =
+        ground * (scene.touches(part, Interface::kGround) ? partner : margin);
+    againstStatic(scene.part_shape[part], X_WP, heldCarrier(m, t, i, o.sub), margin, -1, i,
+                  ground >= 0, ground_margin, &m.heldName(i), part, partner);
   }
   s.value[0] = g;
 }

@@ -62,6 +62,15 @@ KomoModel::KomoModel(const Scene& scene, const Skeleton& skeleton, const StartSt
     held_names_.push_back(scene_.design->parts[s.part].id + " (held)");
 }
 
+bool KomoModel::insertsAlongLine(const PartSchedule& p) const {
+  if (kind_ != ProblemKind::kFull || options_.insertion_distance <= 0 ||
+      options_.insertion_slices < 2 || p.place < 0 || p.handover < 0)
+    return false;
+  if (scene_.insertion[p.part].cone.blocked) return false;
+  // The line starts after the handover's retreat.
+  return action_slice_[p.place] - options_.insertion_slices > action_slice_[p.handover] + 1;
+}
+
 int KomoModel::scheduleIndex(int part) const {
   for (int i = 0; i < static_cast<int>(schedule_.size()); ++i)
     if (schedule_[i].part == part) return i;
@@ -157,9 +166,16 @@ void KomoModel::buildSlices() {
       if (t == e_pick) s.ground_skip[i] = 2;
       if (t > e_pick && t < e_lift) s.ground_skip[i] = 1;
       // In P_full the slice before the place equals it (zero velocity): the held part is at its
-      // target, where its clearance to the ground and its placed neighbours is only the part
-      // scale's gap (a few cm for bricks): margin 0 there, blended in from the slice before.
-      if ((full && t == e_pl - 1) || t == e_pl) s.near_target[i] = 1;
+      // target, touching its interface partners at true size (at a smaller scale its clearance
+      // is the scale's gap): contact allowed there and along the insertion before it, blended in
+      // from the slice before.
+      // With an insertion line from e_pl - K: contact allowed along it, and at the slice before
+      // it the part keeps only placing_margin (it comes to the line's start, which may be close
+      // to its partners: a shallow cone).
+      const bool line = insertsAlongLine(p);
+      const int before = !full ? 0 : line ? options_.insertion_slices : 1;
+      if (t >= e_pl - before && t <= e_pl) s.near_target[i] = 1;
+      if (line && t == e_pl - before - 1) s.near_target[i] = 3;
     }
     slices_.push_back(std::move(s));
   }

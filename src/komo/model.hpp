@@ -27,10 +27,26 @@ const char* problemName(ProblemKind kind);
 
 /// Weights, margins and discretisation of the KOMO problems. Distances in m.
 struct KomoOptions {
-  int slices_per_phase = 20;     ///< n_t of P_full (P_seq always uses 1)
-  double phase_duration = 4.0;   ///< s, duration T of every phase (sets the time stamps)
-  double robot_margin = 0.1;     ///< robot bodies keep this from everything else
-  double part_margin = 0.1;      ///< held parts keep this from the static world and each other
+  int slices_per_phase = 20;    ///< n_t of P_full (P_seq always uses 1)
+  double phase_duration = 4.0;  ///< s, duration T of every phase (sets the time stamps)
+  double robot_margin = 0.1;    ///< robot bodies in transit keep this from everything else
+  /// Where the mobile robot places a part (its insertion and the place), its bodies keep this
+  /// from the structure, blended in from robot_margin, and its gripper, which reaches between
+  /// the part's neighbours, gripper_margin.
+  double placing_margin = 0.02;
+  double gripper_margin = 0.005;
+  double part_margin =
+      0.1;  ///< held parts in transit keep this from the static world and each other
+  /// Near its target (the place phase's insertion) a held part may touch the parts it has
+  /// interfaces with, and the ground for a ground part, within this penetration (m); it keeps
+  /// clear of everything else.
+  double contact_tolerance = 1e-3;
+  /// P_full: the last insertion_slices slices of a place phase move the part along the line from
+  /// insertion_distance off its target, in the direction its insertion cone leaves open
+  /// (assembly/insertion.hpp), into the target, orientation fixed (m; 0 disables: the part may
+  /// approach from anywhere, with contact allowed in the last slice only).
+  double insertion_distance = 0.15;
+  int insertion_slices = 4;
   double lift_margin = 0.3;      ///< postLift: lowest point of the part above the ground
   double handover_margin = 0.2;  ///< preHandover: lowest point above the target's top
   double step_weight = 0.1;      ///< P_seq cost weight of q(t) - q(t-1)
@@ -143,7 +159,10 @@ struct SliceInfo {
   /// Per scheduled part: relaxation of (tool of robot r, part): 0 normal, 1 margin 0, 2 skip.
   std::vector<std::array<char, kNumRobots>> tool_rule;
   std::vector<char> ground_skip;  ///< per scheduled part, vs the ground: as tool_rule
-  std::vector<char> near_target;  ///< per scheduled part: held at its target (margin 0)
+  /// Per scheduled part: 1 held at or being inserted into its target (contact allowed with its
+  /// interface partners, margin 0 to everything else), 3 coming to its insertion line
+  /// (placing_margin), 0 elsewhere.
+  std::vector<char> near_target;
 };
 
 /// The immutable structure of the KOMO NLP (file comment). Keeps a reference to the scene
@@ -197,6 +216,11 @@ class KomoModel {
   /// Writes q of robot at slice into x (no-op for fixed slices).
   void setConfiguration(Eigen::VectorXd& x, int slice, int robot, const Eigen::VectorXd& q) const;
 
+  /// Whether the place phase of p ends with a straight insertion (KomoOptions::
+  /// insertion_distance: P_full, a part with an insertion cone, room in the phase); it then runs
+  /// from slice actionSlice(p.place) - options().insertion_slices.
+  bool insertsAlongLine(const PartSchedule& p) const;
+
   // --- objectives and the NLP -------------------------------------------------------------
   int numObjectives() const { return static_cast<int>(objectives_.size()); }
   const Objective& objective(int i) const { return objectives_[i]; }
@@ -232,6 +256,7 @@ class KomoModel {
   int addPostLift(const PartSchedule& p);
   ObjectiveRange addPreHandover(const PartSchedule& p);
   ObjectiveRange addApproachRetreat(const PartSchedule& p);
+  ObjectiveRange addInsertion(const PartSchedule& p);
   int addStartRetreat();
   ObjectiveRange addZeroVelocities(int k);
   int addZeroVelocity(int t, int r, const std::string& why);

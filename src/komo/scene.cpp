@@ -69,6 +69,11 @@ RobotInstance makeRobot(const RobotModel& model, const Pose& X_WB, const std::st
 
 }  // namespace
 
+bool Scene::touches(int a, int b) const {
+  if (b == Interface::kGround) return ground_contact[a] != 0;
+  return std::binary_search(contacts[a].begin(), contacts[a].end(), b);
+}
+
 Scene makeScene(const Design& design, const RobotModel& crane, const RobotModel& mobile,
                 const SiteLayout& layout, std::span<const int> placed, std::span<const int> active,
                 const SceneOptions& options) {
@@ -109,6 +114,27 @@ Scene makeScene(const Design& design, const RobotModel& crane, const RobotModel&
           fmt::format("komo: part {} is both placed and to be placed", design.parts[p].id));
     if (!is_active[p]) s.active_parts.push_back(p);
     is_active[p] = 1;
+  }
+
+  s.contacts.assign(n, {});
+  s.ground_contact.assign(n, 0);
+  for (const Interface& f : design.interfaces) {
+    if (f.b == Interface::kGround) {
+      s.ground_contact[f.a] = 1;
+      continue;
+    }
+    s.contacts[f.a].push_back(f.b);
+    s.contacts[f.b].push_back(f.a);
+  }
+  for (std::vector<int>& c : s.contacts) {
+    std::sort(c.begin(), c.end());
+    c.erase(std::unique(c.begin(), c.end()), c.end());
+  }
+  s.insertion.resize(n);
+  std::vector<char> built = s.placed;
+  for (const int p : s.active_parts) {
+    s.insertion[p] = insertionOf(design, p, built);
+    built[p] = 1;
   }
 
   for (int p = 0; p < n; ++p) {

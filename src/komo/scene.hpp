@@ -17,6 +17,7 @@
 
 #include <Eigen/Core>
 
+#include "assembly/insertion.hpp"
 #include "collision/scene.hpp"
 #include "design/design.hpp"
 #include "geometry/distance.hpp"
@@ -89,10 +90,19 @@ struct Scene {
   /// allows (a robot's own bodies).
   CollisionScene collision;
   AllowedContacts allowed;
+  /// Per part: the parts it touches at the targets (its interfaces, sorted), and whether it rests
+  /// on the ground. Near its target a held part may touch these within the contact tolerance.
+  std::vector<std::vector<int>> contacts;
+  std::vector<char> ground_contact;
+  /// Per active part: its insertion past the placed parts and the active parts before it
+  /// (assembly/insertion.hpp); the last part of its place phase runs along -insertion.cone.d.
+  std::vector<Insertion> insertion;
   Aabb mobile_area;        ///< world box the mobile robot's base may reach
   CraneReach crane_reach;  ///< for the crane's analytic inverse kinematics
 
   int numParts() const { return static_cast<int>(part_shape.size()); }
+  /// Whether parts a and b touch at their targets (b = Interface::kGround: a rests on it).
+  bool touches(int a, int b) const;
   const RobotModel& model(int robot) const { return *robots[robot].model; }
   /// Polytope of part i's scaled geometry (in P).
   const ConvexPolytope& polytope(int part) const;
@@ -100,9 +110,10 @@ struct Scene {
 
 /// Builds the scene: robots with the layout's base poses and limits (the mobile robot's base x, y
 /// narrowed to the site), parts scaled by options.part_scale, `placed` parts at their targets and
-/// every other part not in `active` at its stock pose in the static world. Throws
-/// std::invalid_argument for a bad part index, a part both placed and active, or a missing tool
-/// frame.
+/// every other part not in `active` at its stock pose in the static world; the active parts'
+/// insertions in the order given (each after the placed parts and the active ones before it).
+/// Throws std::invalid_argument for a bad part index, a part both placed and active, or a missing
+/// tool frame.
 Scene makeScene(const Design& design, const RobotModel& crane, const RobotModel& mobile,
                 const SiteLayout& layout, std::span<const int> placed, std::span<const int> active,
                 const SceneOptions& options = {});

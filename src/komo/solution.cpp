@@ -36,6 +36,11 @@ Solution extractSolution(const KomoProblem& problem, const Eigen::VectorXd& x) {
     }
     s.grasps.push_back(grasp);
   }
+  for (const PartSchedule& ps : problem.schedule())
+    if (problem.model().insertsAlongLine(ps))
+      s.insertions.push_back({ps.part, problem.scene().insertion[ps.part].cone.d,
+                              problem.options().insertion_distance,
+                              problem.actionSlice(ps.place) - problem.options().insertion_slices});
   return s;
 }
 
@@ -70,6 +75,13 @@ nlohmann::json toJson(const Solution& s, const Design& design) {
                       {"q_HP", {quat.w(), quat.x(), quat.y(), quat.z()}}});
   }
   j["grasps"] = grasps;
+  json insertions = json::array();
+  for (const Solution::Insertion& i : s.insertions)
+    insertions.push_back({{"part", design.parts.at(i.part).id},
+                          {"direction", {i.d_W.x(), i.d_W.y(), i.d_W.z()}},
+                          {"distance", i.distance},
+                          {"begin", i.begin}});
+  j["insertions"] = insertions;
   return j;
 }
 

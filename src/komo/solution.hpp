@@ -35,6 +35,15 @@ struct Solution {
   };
   std::vector<Grasp> grasps;
   std::vector<int> action_slices;  ///< per action: the slice where it ends (-1: not in P_pose)
+  /// A straight insertion: from slice `begin` to its place the part moves from `distance` off
+  /// its target along d_W (unit, the insertion cone's direction) into it.
+  struct Insertion {
+    int part = -1;
+    Vec3 d_W = Vec3::UnitZ();
+    double distance = 0;
+    int begin = 0;
+  };
+  std::vector<Insertion> insertions;
   int slices_per_phase = 1;
   double phase_duration = 0;
 
@@ -46,7 +55,8 @@ Solution extractSolution(const KomoProblem& problem, const Eigen::VectorXd& x);
 
 /// JSON form: {"bound", "skeleton": [{"action", "part"}], "action_slices", "slices_per_phase",
 /// "phase_duration", "times", "robots": {"crane": {"joints", "q"}, "mobile": ...}, "grasps":
-/// [{"part", "robot", "begin", "end", "p_HP", "q_HP" (w, x, y, z)}]}; part ids from design.
+/// [{"part", "robot", "begin", "end", "p_HP", "q_HP" (w, x, y, z)}], "insertions": [{"part",
+/// "direction", "distance", "begin"}]}; part ids from design.
 nlohmann::json toJson(const Solution& solution, const Design& design);
 
 }  // namespace baustelle::komo

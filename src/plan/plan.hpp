@@ -137,10 +137,20 @@ struct Grasp {
   Pose X_HP() const;
 };
 
+/// A straight final approach: from t_begin to the placement the part moves from `distance` off
+/// its target along `direction` (unit, the part's insertion direction) into it, orientation
+/// fixed.
+struct InsertionRecord {
+  std::array<double, 3> direction{0, 0, 1};
+  double distance = 0;
+  double t_begin = 0;
+};
+
 struct Placement {
   std::string part;
   double t = 0;
   int subgoal = 0;
+  std::optional<InsertionRecord> insertion;  ///< none: the part approached freely
 };
 
 struct Unplaced {

@@ -342,8 +342,24 @@ Plan fromJson(const json& doc, const std::string& file) {
   const json& placements = r.array(doc, "placements", "");
   for (std::size_t k = 0; k < placements.size(); ++k) {
     const std::string w = fmt::format("/placements/{}", k);
-    p.placements.push_back({r.string(placements[k], "part", w), r.number(placements[k], "t", w),
-                            r.count(placements[k], "subgoal", w)});
+    Placement pl{r.string(placements[k], "part", w), r.number(placements[k], "t", w),
+                 r.count(placements[k], "subgoal", w), std::nullopt};
+    if (placements[k].contains("insertion")) {  // optional: plans before true size had none
+      const std::string iw = w + "/insertion";
+      const json& ins = r.at(placements[k], "insertion", w);
+      InsertionRecord rec;
+      rec.direction = r.fixed<3>(r.at(ins, "direction", iw), iw + "/direction");
+      const double n =
+          std::sqrt(rec.direction[0] * rec.direction[0] + rec.direction[1] * rec.direction[1] +
+                    rec.direction[2] * rec.direction[2]);
+      if (std::abs(n - 1) > 1e-6) r.fail(iw + "/direction", "not a unit vector");
+      rec.distance = r.number(ins, "distance", iw);
+      if (!(rec.distance >= 0)) r.fail(iw + "/distance", "negative");
+      rec.t_begin = r.number(ins, "t_begin", iw);
+      if (rec.t_begin > pl.t) r.fail(iw + "/t_begin", "after the placement");
+      pl.insertion = rec;
+    }
+    p.placements.push_back(std::move(pl));
   }
   const json& unplaced = r.array(doc, "unplaced", "");
   for (std::size_t k = 0; k < unplaced.size(); ++k) {

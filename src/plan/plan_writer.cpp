@@ -82,7 +82,12 @@ json graspJson(const Grasp& g) {
 }
 
 json placementJson(const Placement& p) {
-  return {{"part", p.part}, {"t", p.t}, {"subgoal", p.subgoal}};
+  json j = {{"part", p.part}, {"t", p.t}, {"subgoal", p.subgoal}};
+  if (p.insertion)
+    j["insertion"] = {{"direction", p.insertion->direction},
+                      {"distance", p.insertion->distance},
+                      {"t_begin", p.insertion->t_begin}};
+  return j;
 }
 
 json unplacedJson(const std::vector<Unplaced>& list) {

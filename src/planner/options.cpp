@@ -35,7 +35,14 @@ nlohmann::json toJson(const PlannerOptions& o) {
           {"rrt_iterations", o.rrt.max_iterations},
           {"rrt_retry_iterations", o.rrt_retry_iterations},
           {"retry_restarts", o.retry_restarts},
-          {"rrt_resolution", o.rrt.resolution}};
+          {"rrt_resolution", o.rrt.resolution},
+          {"robot_margin", o.bound.komo.robot_margin},
+          {"placing_margin", o.bound.komo.placing_margin},
+          {"gripper_margin", o.bound.komo.gripper_margin},
+          {"part_margin", o.bound.komo.part_margin},
+          {"contact_tolerance", o.bound.komo.contact_tolerance},
+          {"insertion_distance", o.bound.komo.insertion_distance},
+          {"insertion_slices", o.bound.komo.insertion_slices}};
 }
 
 namespace {
@@ -79,6 +86,13 @@ PlannerOptions optionsFromJson(const nlohmann::json& j, const std::string& file)
   read(j, "rrt_retry_iterations", o.rrt_retry_iterations, file);
   read(j, "retry_restarts", o.retry_restarts, file);
   read(j, "rrt_resolution", o.rrt.resolution, file);
+  read(j, "robot_margin", o.bound.komo.robot_margin, file);
+  read(j, "placing_margin", o.bound.komo.placing_margin, file);
+  read(j, "gripper_margin", o.bound.komo.gripper_margin, file);
+  read(j, "part_margin", o.bound.komo.part_margin, file);
+  read(j, "contact_tolerance", o.bound.komo.contact_tolerance, file);
+  read(j, "insertion_distance", o.bound.komo.insertion_distance, file);
+  read(j, "insertion_slices", o.bound.komo.insertion_slices, file);
   try {
     validate(o);
   } catch (const InputError& e) {
@@ -111,6 +125,18 @@ void validate(const PlannerOptions& o) {
     bad("--rrt-retry-iterations", o.rrt_retry_iterations, "must be >= 1");
   if (o.retry_restarts < 0) bad("--retry-restarts", o.retry_restarts, "must be >= 0");
   if (!(o.rrt.resolution > 0)) bad("--rrt-resolution", o.rrt.resolution, "must be > 0");
+  const komo::KomoOptions& k = o.bound.komo;
+  for (const auto& [flag, v] : {std::pair{"--robot-margin", k.robot_margin},
+                                {"--placing-margin", k.placing_margin},
+                                {"--gripper-margin", k.gripper_margin},
+                                {"--part-margin", k.part_margin}})
+    if (!(v >= 0 && v <= 1)) bad(flag, v, "must be in [0, 1] m");
+  if (!(k.contact_tolerance >= 0 && k.contact_tolerance <= 0.01))
+    bad("--contact-tolerance", k.contact_tolerance, "must be in [0, 0.01] m");
+  if (!(k.insertion_distance >= 0 && k.insertion_distance <= 2))
+    bad("--insertion-distance", k.insertion_distance, "must be in [0, 2] m");
+  if (k.insertion_slices < 2 || k.insertion_slices >= k.slices_per_phase)
+    bad("--insertion-slices", k.insertion_slices, "must be at least 2 and less than --n-t");
 }
 
 }  // namespace baustelle::planner

@@ -54,7 +54,9 @@ struct PlannerOptions {
   /// The bounds' options; the planner's defaults differ from komo's in the budgets: restarts are
   /// counted (max_restarts) and t_max is a safety net.
   komo::BoundOptions bound = defaultBoundOptions();
-  double part_scale = 0.8;  ///< --part-scale (DESIGN.md 1)
+  /// --part-scale (DESIGN.md 1): 1 places the parts at their true size, flush against their
+  /// interface partners; 0.8 reproduces the reference paper's experiment.
+  double part_scale = 1.0;
 
   /// The planner's bound defaults (see bound).
   static komo::BoundOptions defaultBoundOptions();
@@ -63,7 +65,8 @@ struct PlannerOptions {
 /// Options as JSON, keys named after the CLI flags ("psi", "n_max", "expansions",
 /// "min_candidates", "epsilon", "max_candidates", "rrt", "part_scale", "n_t", "phase_duration",
 /// "max_restarts", "t_max_pose", "t_max_seq", "t_max_full", "rrt_iterations",
-/// "rrt_retry_iterations", "retry_restarts", "rrt_resolution").
+/// "rrt_retry_iterations", "retry_restarts", "rrt_resolution", "robot_margin", "placing_margin", "gripper_margin",
+/// "part_margin", "contact_tolerance", "insertion_distance", "insertion_slices").
 nlohmann::json toJson(const PlannerOptions& options);
 
 /// The inverse of toJson; missing keys keep their defaults. Throws InputError(file, "options.KEY",

@@ -98,10 +98,16 @@ plan::SubgoalBlock subgoalBlock(const Design& design, const TeamRecord& team, in
     r.subgoal = index;
     b.grasps.push_back(r);
   }
-  for (std::size_t k = 0; k < sol.skeleton.size(); ++k)
-    if (sol.skeleton[k].kind == komo::ActionKind::kPlace)
-      b.placements.push_back(
-          {design.parts[sol.skeleton[k].part].id, at(sol.action_slices[k]), index});
+  for (std::size_t k = 0; k < sol.skeleton.size(); ++k) {
+    if (sol.skeleton[k].kind != komo::ActionKind::kPlace) continue;
+    const int part = sol.skeleton[k].part;
+    plan::Placement& pl =
+        b.placements.emplace_back(design.parts[part].id, at(sol.action_slices[k]), index);
+    for (const komo::Solution::Insertion& i : sol.insertions)
+      if (i.part == part)
+        pl.insertion =
+            plan::InsertionRecord{{i.d_W.x(), i.d_W.y(), i.d_W.z()}, i.distance, at(i.begin)};
+  }
 
   plan::Subgoal& s = b.subgoal;
   s.index = index;

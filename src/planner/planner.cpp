@@ -1,11 +1,13 @@
 #include "planner/planner.hpp"
 
 #include <algorithm>
+#include <map>
 #include <random>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
 
+#include "assembly/insertion.hpp"
 #include "core/error.hpp"
 #include "core/stopwatch.hpp"
 #include "komo/scene.hpp"
@@ -156,6 +158,7 @@ class Planner {
   }
 
   std::string whyNot(int p) const {
+    if (const auto it = blocked_by_.find(p); it != blocked_by_.end()) return it->second;
     if (const std::string* reason = failures_.reason(p)) return *reason;
     bool supported = design_.parts[p].ground;
     for (const int n : design_.neighbours[p]) supported = supported || placed_[n];
@@ -170,6 +173,9 @@ class Planner {
     counts.skeletons = found.skeletons;
     counts.expansions = found.expansions;
     counts.exhausted = found.exhausted;
+    // A candidate that places a part after neighbours that close its insertion cone cannot be
+    // built as rigid motions: dropped before any bound runs (assembly/insertion.hpp).
+    std::erase_if(found.candidates, [&](const Candidate& c) { return blocked(c); });
     komo::Bound* stab = rankBound(hierarchy_);
     for (Candidate& c : found.candidates) {
       if (stab != nullptr) {
@@ -186,6 +192,25 @@ class Planner {
     rankCandidates(found.candidates, n_h, options_.min_candidates, options_.epsilon,
                    options_.max_candidates);
     return std::move(found.candidates);
+  }
+
+  /// Whether a part of c cannot be inserted after the placed parts and c's parts before it; the
+  /// blockers are remembered for the report of unplaced parts.
+  bool blocked(const Candidate& c) {
+    std::vector<char> built = placed_;
+    for (const int p : c.parts) {
+      const Insertion ins = insertionOf(design_, p, built);
+      if (ins.cone.blocked) {
+        if (c.parts.size() == 1)
+          blocked_by_[p] = fmt::format(
+              "cannot be inserted: blocked by {} (no direction leaves its target without "
+              "penetrating them)",
+              namesOf(design_, ins.blockers));
+        return true;
+      }
+      built[p] = 1;
+    }
+    return false;
   }
 
   /// Steps 1-3 of planner.hpp for one subgoal at horizon n_h.
@@ -262,6 +287,7 @@ class Planner {
   Hierarchy hierarchy_;
   FailureMemory failures_;
   std::vector<char> placed_;
+  std::map<int, std::string> blocked_by_;  ///< parts whose insertion is blocked, and by which
   Eigen::VectorXd last_crane_, last_mobile_;
   std::mt19937_64 unused_rng_;  ///< P_stab draws nothing
 };

@@ -9,12 +9,13 @@
 
 #include <fmt/format.h>
 
-#include "collision/aabb_tree.hpp"
 #include "geometry/distance.hpp"
 #include "robot/data.hpp"
 #include "robot/kinematics.hpp"
 #include "stability/model.hpp"
 #include "stability/report.hpp"
+#include "verify/robustness.hpp"
+#include "verify/sweep.hpp"
 
 namespace baustelle::verify {
 
@@ -67,45 +68,6 @@ std::uint64_t pairKey(std::uint64_t a, std::uint64_t b) {
   return (a << 32) | b;
 }
 
-// The lowest z of a shape at X_WS (the ground penetrates it when below 0).
-double lowestPoint(const Shape& shape, const Pose& X) {
-  const double z = X.translation().z();
-  const Mat3 R = X.rotation();
-  if (const auto* s = std::get_if<Sphere>(&shape)) return z - s->radius;
-  if (const auto* b = std::get_if<Box>(&shape))
-    return z - 0.5 * (std::abs(R(2, 0)) * b->size.x() + std::abs(R(2, 1)) * b->size.y() +
-                      std::abs(R(2, 2)) * b->size.z());
-  if (const auto* c = std::get_if<Capsule>(&shape))
-    return z - 0.5 * std::abs(R(2, 2)) * c->length - c->radius;
-  if (const auto* c = std::get_if<Cylinder>(&shape))
-    return z - 0.5 * std::abs(R(2, 2)) * c->length -
-           c->radius * std::sqrt(std::max(0.0, 1 - R(2, 2) * R(2, 2)));
-  const auto& poly = *std::get<Convex>(shape).polytope;
-  double lo = kInf;
-  for (const Vec3& v : poly.vertices) lo = std::min(lo, (X * v).z());
-  return lo;
-}
-
-// Radius of a shape's bounding sphere about its frame's origin.
-double shapeRadius(const Shape& shape) {
-  const Aabb box = boundingBox(shape, Pose::Identity());
-  return box.lo.cwiseAbs().cwiseMax(box.hi.cwiseAbs()).norm();
-}
-
-Aabb grown(const Aabb& box, double d) {
-  Aabb out = box;
-  out.lo.array() -= d;
-  out.hi.array() += d;
-  return out;
-}
-
-Aabb intersection(const Aabb& a, const Aabb& b) {
-  Aabb out;
-  out.lo = a.lo.cwiseMax(b.lo);
-  out.hi = a.hi.cwiseMin(b.hi);
-  return out;
-}
-
 void kinematics(const PlanRobot& robot, RobotData& data, const Eigen::VectorXd& q) {
   data.X_WB = robot.X_WB;
   forwardKinematics(robot.model, data, q);
@@ -118,7 +80,6 @@ class Verifier {
   Verifier(const PlanContext& plan, const VerifyOptions& options, VerifyReport& report)
       : c_(plan), o_(options), report_(report) {
     for (int r = 0; r < kNumRobots; ++r) data_.emplace_back(c_.robots[r].model);
-    for (int r = 0; r < kNumRobots; ++r) data_b_.emplace_back(c_.robots[r].model);
   }
 
   void run() {
@@ -127,6 +88,7 @@ class Verifier {
     checkPartsAndGrasps();
     checkSupport();
     checkCollisions();
+    checkInsertions();
     if (o_.stability) checkStability();
     episodes_.emit(violations_);
   }
@@ -430,344 +392,183 @@ class Verifier {
     }
   }
 
-  // ---- collisions ---------------------------------------------------------------------------
+  // ---- collisions, insertions, clearance -------------------------------------------------
 
-  struct Moving {
-    int robot = -1;  // the robot that moves it (the holder for a held part)
-    int body = -1;   // robot body, or -1 for a held part
-    int part = -1;   // held part, or -1
-    const PlanGrasp* grasp = nullptr;
-    int link = -1;  // the link it moves with (the tool frame for a held part)
-    const Shape* shape = nullptr;
-    double radius = 0;
-    bool ground_ok = false;
-    Pose X_a, X_b, X;  // at the interval's ends and at the current state
-    double disp = 0;   // bound on any point's displacement over the interval
-    Aabb swept;
-    std::uint64_t code = 0;
+  // Per part: the sample of its placement (-1: not placed) and its insertion interval
+  // [t_begin, t] (empty without one).
+  struct Contact {
+    int placed_at = -1;
+    double insert_begin = kInf, insert_end = -kInf;
   };
-  struct Static {
-    const Shape* shape = nullptr;
-    Pose X = Pose::Identity();
-    int robot = -1;  // owner robot of a fixed robot body, -1 for parts
-    int part = -1;
-    int body = -1;
-    int leaf = -1;
-    std::uint64_t code = 0;
-  };
-  static std::uint64_t partCode(int p) { return static_cast<std::uint64_t>(p) + 1; }
-  static std::uint64_t bodyCode(int r, int b) {
-    return 1000000ull + static_cast<std::uint64_t>(r) * 100000ull + static_cast<std::uint64_t>(b);
-  }
-  static constexpr std::uint64_t kGroundCode = 2000000ull;
 
-  std::string movingName(const Moving& m) const {
-    return m.part >= 0 ? id(m.part) : bodyName(m.robot, m.body);
-  }
-  std::string staticName(const Static& s) const {
-    return s.part >= 0 ? id(s.part) : bodyName(s.robot, s.body);
-  }
-
-  // Contacts allowed by design: a robot with itself, a held part with its holder's tool.
-  bool allowed(const Moving& a, int b_robot, int b_body, int b_part) const {
-    if (a.part < 0 && b_part < 0) return a.robot == b_robot;
-    if (a.part >= 0 && b_part < 0 && b_robot == a.robot) {
-      const auto& tool = c_.robots[a.robot].tool_bodies;
-      return std::find(tool.begin(), tool.end(), b_body) != tool.end();
+  std::vector<Contact> contacts() const {
+    std::vector<Contact> out(c_.numParts());
+    for (std::size_t k = 0; k < c_.placements.size(); ++k) {
+      const PlanPlacement& pl = c_.placements[k];
+      out[pl.part].placed_at = pl.sample;
+      out[pl.part].insert_end = pl.t;
+      // From the sample before the line's start (the part comes to it, close to partners it
+      // slides along), or without a line the last interval before the placement.
+      double begin = pl.t;
+      if (const auto& ins = c_.plan.placements[k].insertion) begin = ins->t_begin;
+      const auto it = std::lower_bound(c_.t.begin(), c_.t.end(), begin - 1e-9);
+      if (it != c_.t.begin()) begin = *(it - 1);
+      out[pl.part].insert_begin = begin;
     }
-    return false;
-  }
-  bool allowedMoving(const Moving& a, const Moving& b) const {
-    if (b.part >= 0 && a.part < 0) return allowed(b, a.robot, a.body, -1);
-    return allowed(a, b.robot, b.body, b.part);
+    return out;
   }
 
-  // Upper bound of the displacement of any point of an object on `link` of robot r (bounding
-  // sphere radius about its frame's origin at p_W) when q moves by dq, with data at one end.
-  double displacementBound(int r, int link, const Vec3& p_W, double radius,
-                           const Eigen::VectorXd& dq, const RobotData& d) const {
-    const RobotModel& m = c_.robots[r].model;
-    double disp = 0;
-    for (const int j : m.links[link].support) {
-      const Joint& joint = m.joints[j];
-      const double step = std::abs(dq[joint.q_index]);
-      if (joint.type == JointType::kPrismatic) {
-        disp += step;
-      } else {
-        disp += step * ((p_W - d.p_WJ[j]).norm() + radius);
-      }
+  // The subgoal of each interval (the one whose span holds it; -1 outside).
+  std::vector<int> subgoalOfInterval() const {
+    std::vector<int> out(std::max(0, c_.numSamples() - 1), -1);
+    for (std::size_t k = 0; k < c_.subgoals.size(); ++k) {
+      const PlanSubgoal& s = c_.subgoals[k];
+      if (s.begin < 0 || s.end < 0) continue;
+      for (int i = s.begin; i < s.end && i < static_cast<int>(out.size()); ++i)
+        out[i] = static_cast<int>(k);
     }
-    return disp;
+    return out;
   }
 
+  // [collision] over the whole trajectory, and each subgoal's clearance: the smallest distance
+  // between a moving body or held part and the structure (parts at their targets), outside the
+  // contact phase (a part's insertion from the sample before its line starts, during which it
+  // and the mobile robot work against its partners; the tools with the parts they handle).
   void checkCollisions() {
-    const int n = c_.numParts();
-    const int ns = c_.numSamples();
-    // Static world: parts (in the stock until picked, at the target from the placement on) and
-    // the robots' fixed bodies (the crane's mast).
-    std::vector<Static> statics(n);
-    for (int p = 0; p < n; ++p) {
-      statics[p].shape = &c_.part_shape[p];
-      statics[p].part = p;
-      statics[p].code = partCode(p);
+    SweepOptions so = sweepOptions(o_, c_);
+    so.clearance_window = o_.clearance_window;
+    CollisionSweep sweep(c_, so, planRobots(c_));
+    const std::vector<Contact> contact = contacts();
+    const std::vector<int> subgoal_of = subgoalOfInterval();
+    report_.clearance.assign(c_.subgoals.size(), Clearance{});
+    for (std::size_t k = 0; k < c_.subgoals.size(); ++k)
+      report_.clearance[k].subgoal = static_cast<int>(k);
+    const auto inserting = [&](int part, double t) {
+      return part >= 0 && t >= contact[part].insert_begin && t <= contact[part].insert_end;
+    };
+    std::vector<int> mobile_part(c_.numSamples(), -1);  // the part the mobile robot holds
+    // Per subgoal, the parts a tool grasps, holds or releases in it (tool contacts by design).
+    std::vector<std::vector<int>> handled(c_.subgoals.size());
+    for (const PlanGrasp& g : c_.grasps) {
+      if (g.begin < 0 || g.end < 0) continue;
+      if (g.robot == kMobile)
+        for (int i = g.begin; i <= g.end; ++i) mobile_part[i] = g.part;
+      for (std::size_t k = 0; k < c_.subgoals.size(); ++k)
+        if (g.begin <= c_.subgoals[k].end && g.end >= c_.subgoals[k].begin)
+          handled[k].push_back(g.part);
     }
-    for (int r = 0; r < kNumRobots; ++r) {
-      const RobotModel& m = c_.robots[r].model;
-      kinematics(c_.robots[r], data_[r], c_.q[r][0]);
-      for (int b = 0; b < static_cast<int>(m.bodies.size()); ++b) {
-        if (!m.links[m.bodies[b].link].support.empty()) continue;
-        Static s;
-        s.shape = &m.bodies[b].shape;
-        s.X = data_[r].X_WS[b];
-        s.robot = r;
-        s.body = b;
-        s.code = bodyCode(r, b);
-        statics.push_back(s);
+    const SweepResult r = sweep.run(0, c_.numSamples() - 1, [&](const SweepPair& p) {
+      if (p.distance + p.tolerance < 0) {
+        const std::string names = sweep.names(p);
+        episodes_.hit(p.key, p.state, p.t, -p.distance, "collision", names, names + " overlap",
+                      "mm", 1e3);
       }
-    }
-    AabbTree tree;
-    auto insert = [&](int k) {
-      if (statics[k].leaf >= 0) tree.remove(statics[k].leaf);
-      statics[k].leaf = tree.insert(boundingBox(*statics[k].shape, statics[k].X), k);
-    };
-    auto erase = [&](int k) {
-      if (statics[k].leaf >= 0) tree.remove(statics[k].leaf);
-      statics[k].leaf = -1;
-    };
-    for (int k = n; k < static_cast<int>(statics.size()); ++k) insert(k);
+      // Clearance: against the structure only, outside the contact phase.
+      if (!p.b_static || p.b_part < 0) return;
+      const Contact& b = contact[p.b_part];
+      if (b.placed_at < 0 || b.placed_at > p.interval) return;
+      if (inserting(p.a_part, p.t)) return;
+      if (p.a_robot == kMobile && p.a_part < 0 && inserting(mobile_part[p.interval], p.t)) return;
+      const int k = subgoal_of[p.interval];
+      if (k < 0) return;
+      if (p.a_tool && std::find(handled[k].begin(), handled[k].end(), p.b_part) != handled[k].end())
+        return;
+      Clearance& cl = report_.clearance[k];
+      if (p.distance < cl.min_distance) {
+        cl.min_distance = p.distance;
+        cl.t = p.t;
+        cl.between = sweep.names(p);
+      }
+    });
+    report_.states_checked += r.states_checked;
+    report_.distance_queries += r.distance_queries;
+    report_.min_distance = r.min_distance;
+  }
 
-    // Events per sample: picks (leave the stock), placements (appear at the target).
-    std::vector<std::vector<int>> picks(ns), places(ns), grasp_starts(ns);
-    std::vector<int> first_grasp(n, -1);
+  // [insertion] from t_begin to its placement a part recorded as inserted along a line is on
+  // that line (within position_tolerance, at the trajectory's samples) with its target's
+  // orientation, and the line's direction leaves its target without penetrating the partners
+  // placed before it (d . n >= 0 for every contact normal, from the design's interfaces).
+  void checkInsertions() {
+    std::vector<int> last_grasp(c_.numParts(), -1);
     for (std::size_t k = 0; k < c_.grasps.size(); ++k) {
-      const PlanGrasp& g = c_.grasps[k];
-      if (g.begin < 0 || g.end < 0 || g.end <= g.begin) continue;
-      grasp_starts[g.begin].push_back(static_cast<int>(k));
-      if (first_grasp[g.part] < 0 || g.begin < first_grasp[g.part]) first_grasp[g.part] = g.begin;
+      const int p = c_.grasps[k].part;
+      if (last_grasp[p] < 0 || c_.grasps[k].t_end > c_.grasps[last_grasp[p]].t_end)
+        last_grasp[p] = static_cast<int>(k);
     }
-    for (int p = 0; p < n; ++p)
-      if (first_grasp[p] >= 0) picks[first_grasp[p]].push_back(p);
+    std::vector<double> placed_t(c_.numParts(), kInf);
     for (const PlanPlacement& pl : c_.placements)
-      if (pl.sample >= 0) places[pl.sample].push_back(pl.part);
-    for (int p = 0; p < n; ++p) {
-      if (!c_.has_stock[p] || first_grasp[p] == 0) continue;
-      statics[p].X = c_.X_WP_stock[p];
-      insert(p);
-    }
-
-    // Moving robot bodies (fixed ones are static).
-    std::vector<Moving> robot_moving;
-    for (int r = 0; r < kNumRobots; ++r) {
-      const RobotModel& m = c_.robots[r].model;
-      for (int b = 0; b < static_cast<int>(m.bodies.size()); ++b) {
-        if (m.links[m.bodies[b].link].support.empty()) continue;
-        Moving mv;
-        mv.robot = r;
-        mv.body = b;
-        mv.link = m.bodies[b].link;
-        mv.shape = &m.bodies[b].shape;
-        mv.radius = shapeRadius(m.bodies[b].shape);
-        mv.ground_ok = c_.robots[r].ground_contact[b];
-        mv.code = bodyCode(r, b);
-        robot_moving.push_back(mv);
-      }
-    }
-
-    std::vector<const PlanGrasp*> active;
-    std::vector<Moving> moving;
-    std::vector<int> stack;
-    struct Pair {
-      int a = -1;       // moving index
-      int b = -1;       // moving index, or -1
-      int s = -1;       // static index, or -1 (both -1: the ground)
-      double step = 0;  // bound on how much their distance can shrink from one state to the next
-      int next = 0;     // the next state at which it can be closer than the tolerance
-    };
-    std::vector<Pair> pairs;
-    std::vector<char> involved;
-    std::array<RobotData*, kNumRobots> da{}, db{};
-    for (int r = 0; r < kNumRobots; ++r) {
-      da[r] = &data_[r];
-      db[r] = &data_b_[r];
-      kinematics(c_.robots[r], *da[r], c_.q[r][0]);
-    }
-    std::array<RobotData, kNumRobots> ds = {RobotData(c_.robots[0].model),
-                                            RobotData(c_.robots[1].model)};
-    report_.min_distance = kInf;
-    long long state_base = 0;
-
-    for (int i = 0; i + 1 < ns; ++i) {
-      for (const int p : picks[i]) erase(p);
-      for (const int p : places[i]) {
-        statics[p].X = c_.design.parts[p].X_WP;
-        insert(p);
-      }
-      for (const int k : grasp_starts[i]) active.push_back(&c_.grasps[k]);
-      std::erase_if(active, [&](const PlanGrasp* g) { return g->end <= i; });
-
-      for (int r = 0; r < kNumRobots; ++r) kinematics(c_.robots[r], *db[r], c_.q[r][i + 1]);
-      std::array<Eigen::VectorXd, kNumRobots> dq;
-      for (int r = 0; r < kNumRobots; ++r) dq[r] = c_.q[r][i + 1] - c_.q[r][i];
-
-      moving = robot_moving;
-      for (const PlanGrasp* g : active) {
-        Moving mv;
-        mv.robot = g->robot;
-        mv.part = g->part;
-        mv.grasp = g;
-        mv.link = c_.robots[g->robot].tool_frame;
-        mv.shape = &c_.part_shape[g->part];
-        mv.radius = c_.part_radius[g->part];
-        mv.code = partCode(g->part);
-        moving.push_back(mv);
-      }
-      for (Moving& mv : moving) {
-        const RobotData& a = *da[mv.robot];
-        const RobotData& b = *db[mv.robot];
-        if (mv.part >= 0) {
-          mv.X_a = a.X_WL[mv.link] * mv.grasp->X_HP;
-          mv.X_b = b.X_WL[mv.link] * mv.grasp->X_HP;
-        } else {
-          mv.X_a = a.X_WS[mv.body];
-          mv.X_b = b.X_WS[mv.body];
+      placed_t[pl.part] = std::min(placed_t[pl.part], pl.t);
+    for (std::size_t k = 0; k < c_.placements.size(); ++k) {
+      const auto& ins = c_.plan.placements[k].insertion;
+      const PlanPlacement& pl = c_.placements[k];
+      if (!ins || last_grasp[pl.part] < 0) continue;
+      const PlanGrasp& g = c_.grasps[last_grasp[pl.part]];
+      const Vec3 d(ins->direction[0], ins->direction[1], ins->direction[2]);
+      const Pose& X_target = c_.design.parts[pl.part].X_WP;
+      for (const Interface& f : c_.design.interfaces) {
+        Vec3 n = f.normal_W;
+        int other = f.b == Interface::kGround ? -2 : -1;
+        if (f.a == pl.part && f.b != Interface::kGround) {
+          other = f.b;
+          n = -n;
+        } else if (f.b == pl.part) {
+          other = f.a;
+        } else if (!(f.a == pl.part && f.b == Interface::kGround)) {
+          continue;
         }
-        mv.disp = std::max(
-            displacementBound(mv.robot, mv.link, mv.X_a.translation(), mv.radius, dq[mv.robot], a),
-            displacementBound(mv.robot, mv.link, mv.X_b.translation(), mv.radius, dq[mv.robot], b));
-        mv.swept = intersection(grown(boundingBox(*mv.shape, mv.X_a), mv.disp),
-                                grown(boundingBox(*mv.shape, mv.X_b), mv.disp));
+        if (other >= 0 && !(placed_t[other] < pl.t)) continue;
+        if (d.dot(n) < -1e-6)
+          add(ins->t_begin, "insertion",
+              fmt::format("{}, {}", id(pl.part), other >= 0 ? id(other) : std::string("ground")),
+              fmt::format("the insertion direction enters {} (d . n = {:.4f})",
+                          other >= 0 ? id(other) : std::string("the ground"), d.dot(n)));
       }
-      // Broadphase over the interval's swept boxes.
-      pairs.clear();
-      const int nm = static_cast<int>(moving.size());
-      for (int a = 0; a < nm; ++a) {
-        const Moving& mv = moving[a];
-        if (!mv.ground_ok && mv.swept.lo.z() < -o_.penetration_tolerance)
-          pairs.push_back({a, -1, -1});
-        tree.query(mv.swept, 0.0, stack, [&](int k) {
-          const Static& s = statics[k];
-          if (!allowed(mv, s.robot, s.body, s.part)) pairs.push_back({a, -1, k});
-        });
-        for (int b = a + 1; b < nm; ++b)
-          if (mv.swept.overlaps(moving[b].swept, 0.0) && !allowedMoving(mv, moving[b]))
-            pairs.push_back({a, b, -1});
-      }
-      if (pairs.empty()) {
-        std::swap(da, db);
-        continue;
-      }
-      // Resolution from the objects involved.
-      involved.assign(nm, 0);
-      for (const Pair& pr : pairs) {
-        involved[pr.a] = 1;
-        if (pr.b >= 0) involved[pr.b] = 1;
-      }
-      std::array<bool, kNumRobots> robot_involved{false, false};
-      double disp = 0;
-      for (int a = 0; a < nm; ++a)
-        if (involved[a]) {
-          disp = std::max(disp, moving[a].disp);
-          robot_involved[moving[a].robot] = true;
+      double worst = 0, worst_t = 0;
+      for (int i = g.begin; i >= 0 && i <= g.end; ++i) {
+        if (c_.t[i] < ins->t_begin - 1e-9) continue;
+        const Pose X = partPose(g, i);
+        const Vec3 o = X.translation() - X_target.translation();
+        const double along = std::clamp(o.dot(d), 0.0, ins->distance);
+        const double off =
+            (o - along * d).norm() + rotationAngle(X.rotation(), X_target.rotation()) /
+                                         o_.angle_tolerance * o_.position_tolerance;
+        if (off > worst) {
+          worst = off;
+          worst_t = c_.t[i];
         }
-      double angle = 0;
-      for (int r = 0; r < kNumRobots; ++r) {
-        if (!robot_involved[r]) continue;
-        const RobotModel& m = c_.robots[r].model;
-        for (int j = 0; j < m.nq; ++j)
-          if (m.joints[m.q_joint[j]].type != JointType::kPrismatic)
-            angle = std::max(angle, std::abs(dq[r][j]));
       }
-      const int steps = std::max({1, static_cast<int>(std::ceil(disp / o_.max_step)),
-                                  static_cast<int>(std::ceil(angle / o_.max_angle_step))});
-      for (Pair& pr : pairs) {
-        const double d_b = pr.b >= 0 ? moving[pr.b].disp : 0.0;
-        pr.step = (moving[pr.a].disp + d_b) / steps;
-        pr.next = 0;
-      }
-      // The states s = 0..steps; a pair whose distance at state s is d cannot come closer than
-      // -tolerance before state s + (d + tolerance) / step, so it is skipped until then.
-      for (int s = 0; s <= steps;) {
-        const double f = static_cast<double>(s) / steps;
-        const double t = c_.t[i] + f * (c_.t[i + 1] - c_.t[i]);
-        for (int r = 0; r < kNumRobots; ++r) {
-          if (!robot_involved[r]) continue;
-          if (s == 0) {
-            ds[r].X_WL = da[r]->X_WL;
-            ds[r].X_WS = da[r]->X_WS;
-          } else if (s == steps) {
-            ds[r].X_WL = db[r]->X_WL;
-            ds[r].X_WS = db[r]->X_WS;
-          } else {
-            kinematics(c_.robots[r], ds[r], c_.q[r][i] + f * dq[r]);
-          }
-        }
-        for (int a = 0; a < nm; ++a) {
-          if (!involved[a]) continue;
-          Moving& mv = moving[a];
-          mv.X = mv.part >= 0 ? ds[mv.robot].X_WL[mv.link] * mv.grasp->X_HP
-                              : ds[mv.robot].X_WS[mv.body];
-        }
-        ++report_.states_checked;
-        int next = steps + 1;
-        for (Pair& pr : pairs) {
-          if (pr.next > s) {
-            next = std::min(next, pr.next);
-            continue;
-          }
-          const Moving& a = moving[pr.a];
-          double d;
-          if (pr.b >= 0) {
-            d = signedDistance(*a.shape, a.X, *moving[pr.b].shape, moving[pr.b].X).distance;
-          } else if (pr.s >= 0) {
-            d = signedDistance(*a.shape, a.X, *statics[pr.s].shape, statics[pr.s].X).distance;
-          } else {
-            d = lowestPoint(*a.shape, a.X);
-          }
-          ++report_.distance_queries;
-          report_.min_distance = std::min(report_.min_distance, d);
-          const double room = d + o_.penetration_tolerance;
-          if (room < 0) {
-            std::string other;
-            std::uint64_t other_code;
-            if (pr.b >= 0) {
-              other = movingName(moving[pr.b]);
-              other_code = moving[pr.b].code;
-            } else if (pr.s >= 0) {
-              other = staticName(statics[pr.s]);
-              other_code = statics[pr.s].code;
-            } else {
-              other = "ground";
-              other_code = kGroundCode;
-            }
-            const std::string names = movingName(a) + ", " + other;
-            episodes_.hit(pairKey(a.code, other_code), state_base + s, t, -d, "collision", names,
-                          names + " overlap", "mm", 1e3);
-            pr.next = s + 1;
-          } else if (!o_.distance_skipping) {
-            pr.next = s + 1;
-          } else if (pr.step > 0) {
-            pr.next = s + static_cast<int>(std::max(1.0, std::min(std::floor(room / pr.step),
-                                                                  static_cast<double>(steps) + 1)));
-          } else {
-            pr.next = steps + 1;  // neither moves
-          }
-          next = std::min(next, pr.next);
-        }
-        s = next;
-      }
-      state_base += steps + 1;
-      std::swap(da, db);
+      if (worst > o_.position_tolerance)
+        add(worst_t, "insertion", id(pl.part),
+            fmt::format("off its insertion line by {:.2f} mm (position and rotation, tolerance "
+                        "{:.2f} mm and {:.2f} degree)",
+                        worst * 1e3, o_.position_tolerance * 1e3, o_.angle_tolerance / kDegree));
     }
   }
 
   const PlanContext& c_;
   const VerifyOptions& o_;
   VerifyReport& report_;
-  std::vector<RobotData> data_, data_b_;
+  std::vector<RobotData> data_;
   Episodes episodes_;
 };
 
 }  // namespace
+
+SweepOptions sweepOptions(const VerifyOptions& o, const PlanContext& plan) {
+  SweepOptions s;
+  s.max_step = o.max_step;
+  s.max_angle_step = o.max_angle_step;
+  s.penetration_tolerance = o.penetration_tolerance;
+  s.distance_skipping = o.distance_skipping;
+  s.contact_tolerance = o.contact_tolerance;
+  if (s.contact_tolerance < 0) {
+    const nlohmann::json& options = plan.plan.header.options;
+    const auto it = options.find("contact_tolerance");
+    s.contact_tolerance = it != options.end() && it->is_number() ? it->get<double>() : 1e-3;
+  }
+  return s;
+}
 
 VerifyReport verifyPlan(const PlanContext& plan, const VerifyOptions& options) {
   const auto start = std::chrono::steady_clock::now();
@@ -777,6 +578,7 @@ VerifyReport verifyPlan(const PlanContext& plan, const VerifyOptions& options) {
   report.complete = plan.complete;
   Verifier verifier(plan, options, report);
   verifier.run();
+  report.robustness = checkRobustness(plan, sweepOptions(options, plan), options.robustness);
   std::vector<Violation>& v = verifier.violations_;
   std::stable_sort(v.begin(), v.end(),
                    [](const Violation& a, const Violation& b) { return a.t < b.t; });
@@ -788,6 +590,48 @@ VerifyReport verifyPlan(const PlanContext& plan, const VerifyOptions& options) {
   report.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return report;
 }
+
+namespace {
+
+nlohmann::json finite(double v) {
+  return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr);
+}
+
+// Per subgoal, and the smallest and the median over them.
+nlohmann::json clearanceJson(const VerifyReport& r) {
+  nlohmann::json per = nlohmann::json::array();
+  std::vector<double> d;
+  for (const Clearance& c : r.clearance) {
+    per.push_back({{"subgoal", c.subgoal},
+                   {"min_distance", finite(c.min_distance)},
+                   {"t", c.t},
+                   {"between", c.between}});
+    if (std::isfinite(c.min_distance)) d.push_back(c.min_distance);
+  }
+  std::sort(d.begin(), d.end());
+  return {{"min", d.empty() ? nlohmann::json(nullptr) : nlohmann::json(d.front())},
+          {"median", d.empty() ? nlohmann::json(nullptr) : nlohmann::json(d[d.size() / 2])},
+          {"per_subgoal", per}};
+}
+
+nlohmann::json robustnessJson(const RobustnessReport& r) {
+  nlohmann::json per = nlohmann::json::array();
+  for (const PlacementRobustness& p : r.per_placement)
+    per.push_back({{"subgoal", p.subgoal},
+                   {"parts", p.parts},
+                   {"free", p.free},
+                   {"samples", p.samples},
+                   {"collision", p.collision}});
+  return {{"checked", r.checked},
+          {"placements", r.placements},
+          {"robust_placements", r.robust_placements},
+          {"share", r.share()},
+          {"samples", r.samples},
+          {"free_samples", r.free_samples},
+          {"per_placement", per}};
+}
+
+}  // namespace
 
 nlohmann::json toJson(const VerifyReport& r) {
   nlohmann::json violations = nlohmann::json::array();
@@ -815,6 +659,8 @@ nlohmann::json toJson(const VerifyReport& r) {
           {"parts_total", r.parts_total},
           {"complete", r.complete},
           {"stability", {{"checked", r.stability_checked}, {"unstable_steps", unstable}}},
+          {"clearance", clearanceJson(r)},
+          {"robustness", robustnessJson(r.robustness)},
           {"seconds", r.seconds}};
 }
 
@@ -828,6 +674,31 @@ std::string toText(const VerifyReport& r) {
       r.distance_queries, r.min_distance, r.seconds);
   for (const Violation& v : r.violations)
     out += fmt::format("  t={:.4f} s  {}  {}: {}\n", v.t, v.kind, v.parts, v.message);
+  {
+    const nlohmann::json c = clearanceJson(r);
+    if (!c["min"].is_null()) {
+      const Clearance* worst = nullptr;
+      for (const Clearance& k : r.clearance)
+        if (!worst || k.min_distance < worst->min_distance) worst = &k;
+      out += fmt::format(
+          "clearance to the structure outside the contact phase: min {:.1f} mm (subgoal {}, "
+          "t={:.3f} s, {}), median over subgoals {:.1f} mm\n",
+          worst->min_distance * 1e3, worst->subgoal, worst->t, worst->between,
+          c["median"].get<double>() * 1e3);
+    }
+  }
+  if (r.robustness.checked) {
+    const RobustnessReport& b = r.robustness;
+    out += fmt::format(
+        "robustness: {} of {} placements ({:.1f}%) collision-free in all replays, {} of {} "
+        "replays free\n",
+        b.robust_placements, b.placements, 100 * b.share(), b.free_samples, b.samples);
+    int listed = 0;
+    for (const PlacementRobustness& p : b.per_placement)
+      if (p.free < p.samples && listed++ < 5)
+        out += fmt::format("  subgoal {} ({}): {} of {} free; e.g. {}\n", p.subgoal, p.parts,
+                           p.free, p.samples, p.collision);
+  }
   if (r.num_violations > static_cast<int>(r.violations.size()))
     out += fmt::format("  ... and {} more\n",
                        r.num_violations - static_cast<int>(r.violations.size()));

@@ -15,19 +15,30 @@
 //   [handover]    both holders give the same part pose at the handover, both touching it
 //   [target]      at its placement the part (from its last grasp) is at its target pose
 //   [collision]   no penetration deeper than penetration_tolerance anywhere along the linearly
-//                 interpolated trajectories, at a resolution where no point of a moving body or
-//                 held part moves more than max_step and no joint turns more than max_angle_step
-//                 between checked states (a pair's distance bounds how many of those states
-//                 it can be skipped: it cannot shrink faster than the two objects move)
+//                 interpolated trajectories (contact_tolerance for a held part and the parts it
+//                 has interfaces with, and the ground for a ground part: they are built flush),
+//                 at a resolution where no point of a moving body or held part moves more than
+//                 max_step and no joint turns more than max_angle_step between checked states
+//                 (verify/sweep.hpp)
+//   [insertion]   a part recorded as inserted along a line stays on it (position_tolerance,
+//                 angle_tolerance) from the line's start to its placement, and the line's
+//                 direction leaves its target without entering a partner placed before it
 //   [support]     every placed part is a ground part or has a neighbour placed before it
 //   [unstable]    only with require_stable: a placement after which the structure does not stand
 //                 (rigid-block equilibrium LP); otherwise reported as information
+// Reported besides: each subgoal's clearance (the smallest distance of a moving body or held part
+// to the structure outside the contact phase, and where), and with robustness_samples the share
+// of placements that stay collision-free when the robots' bases and joints are off by the given
+// errors (verify/robustness.hpp).
+#include <limits>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
 #include "verify/plan.hpp"
+#include "verify/robustness.hpp"
+#include "verify/sweep.hpp"
 
 namespace baustelle::verify {
 
@@ -41,6 +52,13 @@ struct VerifyOptions {
   double max_step = 0.01;                  ///< m: displacement of any point between checks
   double max_angle_step = 0.5 * kDegree;   ///< rad: joint rotation between checks
   double penetration_tolerance = 1e-3;     ///< m: deeper overlaps are collisions
+  /// m: penetration allowed between a held part and its interface partners (and the ground);
+  /// < 0: the plan's options.contact_tolerance (its claim), else 1 mm.
+  double contact_tolerance = -1;
+  /// m: pairs within this are measured for the clearance report.
+  double clearance_window = 0.1;
+  /// Robustness check: perturbed replays per placement (0: none), their errors and seed.
+  RobustnessOptions robustness;
   /// Skip a pair for the states in which it provably cannot collide (false: every candidate
   /// pair at every state; the same result, slower, for cross-checks).
   bool distance_skipping = true;
@@ -74,6 +92,15 @@ struct UnstableStep {
   std::vector<std::string> unbalanced;  ///< parts that would fall
 };
 
+/// A subgoal's smallest distance between a moving body or held part and the structure, outside
+/// the contact phase (inf: nothing came within the clearance window).
+struct Clearance {
+  int subgoal = 0;
+  double min_distance = std::numeric_limits<double>::infinity();
+  double t = 0;
+  std::string between;  ///< the two objects
+};
+
 struct VerifyReport {
   bool ok = true;
   std::vector<Violation> violations;  ///< sorted by time; at most max_messages
@@ -86,8 +113,14 @@ struct VerifyReport {
   bool complete = false;  ///< the plan's own claim
   bool stability_checked = false;
   std::vector<UnstableStep> unstable_steps;
-  double seconds = 0;  ///< wall time of verifyPlan
+  std::vector<Clearance> clearance;  ///< per subgoal
+  RobustnessReport robustness;       ///< when options.robustness.samples > 0
+  double seconds = 0;                ///< wall time of verifyPlan
 };
+
+/// The sweep's settings from the verifier's: resolution, tolerances (the contact tolerance
+/// resolved against the plan's claim).
+SweepOptions sweepOptions(const VerifyOptions& options, const PlanContext& plan);
 
 /// Verifies plan (see the file comment).
 VerifyReport verifyPlan(const PlanContext& plan, const VerifyOptions& options = {});

@@ -101,6 +101,7 @@ Eigen::VectorXd perturbed(const KomoProblem& problem, Eigen::VectorXd x, std::mt
 KomoOptions wideMargins() {
   KomoOptions o;
   o.robot_margin = 1.5;  // many robot pairs within the margin
+  o.placing_margin = 1.5;
   o.part_margin = 1.0;
   o.slices_per_phase = 4;  // keeps P_full small for finite differences
   o.velocity_limits = true;

@@ -68,7 +68,11 @@ SubgoalBlock block(int index, double t0, const std::string& part) {
     b.samples.q[kMobile].push_back(Eigen::VectorXd::Constant(2, -(t0 + s) / 7.0));
   }
   b.grasps.push_back({part, kMobile, t0 + 1, t0 + 2, {0.1, 0, 0}, {0, 0, 1, 0}, index});
-  b.placements.push_back({part, t0 + 2, index});
+  // The second subgoal's part is inserted along a line, the first's is not (as in a plan from
+  // before true size).
+  std::optional<InsertionRecord> insertion;
+  if (index % 2) insertion = InsertionRecord{{0, 0.6, 0.8}, 0.15, t0 + 1};
+  b.placements.push_back({part, t0 + 2, index, insertion});
   return b;
 }
 
@@ -92,6 +96,10 @@ TEST(PlanIo, WrittenAndReadBackIsTheSameText) {
   EXPECT_EQ(back.trajectory.numSamples(), 5);
   ASSERT_EQ(back.placements.size(), 2u);
   EXPECT_EQ(back.placements[1].part, "B");
+  EXPECT_FALSE(back.placements[0].insertion);
+  ASSERT_TRUE(back.placements[1].insertion);
+  EXPECT_EQ(back.placements[1].insertion->direction[1], 0.6);
+  EXPECT_EQ(back.placements[1].insertion->t_begin, 3.0);
   EXPECT_EQ(back.subgoals[1].bound_used, BoundKind::kRrt);
   EXPECT_EQ(back.subgoals[0].attemptsOf(BoundKind::kPose).restarts, 2);
   EXPECT_EQ(back.header.robots, p.header.robots);
@@ -199,6 +207,10 @@ TEST(PlanIo, EveryBadFieldIsAnInputErrorAtItsPlace) {
   EXPECT_EQ(errorAt([](json& j) { j["grasps"][1]["t_end"] = -5; }), "/grasps/1/t_end");
   EXPECT_EQ(errorAt([](json& j) { j["placements"][0]["subgoal"] = -1; }), "/placements/0/subgoal");
   EXPECT_EQ(errorAt([](json& j) { j["unplaced"] = {{{"part", 3}}}; }), "/unplaced/0/part");
+  EXPECT_EQ(errorAt([](json& j) { j["placements"][1]["insertion"]["direction"] = {0, 0, 2}; }),
+            "/placements/1/insertion/direction");
+  EXPECT_EQ(errorAt([](json& j) { j["placements"][1]["insertion"]["t_begin"] = 99; }),
+            "/placements/1/insertion/t_begin");
   EXPECT_EQ(errorAt([](json& j) { j["planner_state"]["failures"][0]["retry_at"] = -2; }),
             "/planner_state/failures/0/retry_at");
   EXPECT_EQ(errorAt([](json& j) { j["statistics"].erase("n_h"); }), "/statistics");

@@ -121,7 +121,7 @@ plan::Plan planFor(const Design& d, const std::vector<int>& order, int per_subgo
     t += t_step;
     plan.subgoals[g].parts.push_back(d.parts[i].id);
     plan.subgoals[g].t_end = t;
-    plan.placements.push_back({d.parts[i].id, t, g});
+    plan.placements.push_back({d.parts[i].id, t, g, std::nullopt});
   }
   plan::Statistics& st = plan.status.statistics;
   st.nlp_restarted_percent = 12.5;

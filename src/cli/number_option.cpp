@@ -113,4 +113,27 @@ CLI::Option* addNumber(CLI::App* cmd, const std::string& name, double& value,
   return option;
 }
 
+CLI::Option* addNumberPair(CLI::App* cmd, const std::string& name, std::array<double, 2>& value,
+                           const std::string& help, const Interval& first, const Interval& second) {
+  auto* option = cmd->add_option_function<std::vector<std::string>>(
+      name,
+      [&value, name, first, second](const std::vector<std::string>& texts) {
+        if (texts.size() != 2)
+          throw CLI::ValidationError(name, fmt::format("takes 2 numbers, got {}", texts.size()));
+        std::array<double, 2> parsed{};
+        for (int k = 0; k < 2; ++k) {
+          std::string problem;
+          const auto v = parseNumber(texts[k], k == 0 ? first : second, problem);
+          if (!v) throw CLI::ValidationError(name, problem);
+          parsed[k] = *v;
+        }
+        value = parsed;
+      },
+      help);
+  option->expected(2);
+  option->type_name(fmt::format("NUMBER in {} and {}", first.text(), second.text()));
+  option->default_str(fmt::format("{} {}", value[0], value[1]));
+  return option;
+}
+
 }  // namespace baustelle::cli

@@ -10,6 +10,7 @@
 
 #include <CLI/CLI.hpp>
 
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <optional>
@@ -47,6 +48,11 @@ std::optional<std::uint64_t> parseUnsigned(std::string_view text, std::uint64_t 
 /// value is the default shown by --help).
 CLI::Option* addNumber(CLI::App* cmd, const std::string& name, double& value,
                        const std::string& help, const Interval& range);
+
+/// Adds option name taking two numbers (e.g. "--robustness-error MM DEG"), each finite and in its
+/// interval.
+CLI::Option* addNumberPair(CLI::App* cmd, const std::string& name, std::array<double, 2>& value,
+                           const std::string& help, const Interval& first, const Interval& second);
 
 /// The same for whole numbers: int, long, std::size_t, std::uint64_t (default range: the type's).
 template <typename T>

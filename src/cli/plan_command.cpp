@@ -73,7 +73,7 @@ RobotFile robotFile(const std::string& flag, const std::string& value) {
 }
 
 /// The flags of the options a plan records (planner/options.hpp toJson keys; --no-rrt is "rrt").
-constexpr std::array<std::pair<const char*, const char*>, 15> kRecordedOptions = {{
+constexpr std::array<std::pair<const char*, const char*>, 22> kRecordedOptions = {{
     {"--psi", "psi"},
     {"--n-max", "n_max"},
     {"--expansions", "expansions"},
@@ -89,6 +89,13 @@ constexpr std::array<std::pair<const char*, const char*>, 15> kRecordedOptions =
     {"--n-t", "n_t"},
     {"--phase-duration", "phase_duration"},
     {"--max-restarts", "max_restarts"},
+    {"--robot-margin", "robot_margin"},
+    {"--placing-margin", "placing_margin"},
+    {"--gripper-margin", "gripper_margin"},
+    {"--part-margin", "part_margin"},
+    {"--contact-tolerance", "contact_tolerance"},
+    {"--insertion-distance", "insertion_distance"},
+    {"--insertion-slices", "insertion_slices"},
 }};
 
 [[noreturn]] void conflict(const std::string& flag, const std::string& given,
@@ -185,6 +192,21 @@ void addPlanCommand(CLI::App& app, int* exit_code) {
   addNumber(cmd, "--rrt-resolution", o.rrt.resolution,
             "m of tool travel between checked states in P_RRT", any);
   addNumber(cmd, "--part-scale", o.part_scale, "scale of the parts about their centroid", any);
+  komo::KomoOptions& k = o.bound.komo;
+  addNumber(cmd, "--robot-margin", k.robot_margin, "m robot bodies in transit keep from everything",
+            any);
+  addNumber(cmd, "--placing-margin", k.placing_margin,
+            "m the mobile robot's bodies keep from the structure where it places a part", any);
+  addNumber(cmd, "--gripper-margin", k.gripper_margin,
+            "m the mobile robot's gripper keeps from the other parts where it places one", any);
+  addNumber(cmd, "--part-margin", k.part_margin, "m held parts in transit keep from everything",
+            any);
+  addNumber(cmd, "--contact-tolerance", k.contact_tolerance,
+            "m of penetration allowed between a part and its interface partners", any);
+  addNumber(cmd, "--insertion-distance", k.insertion_distance,
+            "m of straight insertion along the part's insertion direction (0: none)", any);
+  addInteger(cmd, "--insertion-slices", k.insertion_slices,
+             "P_full slices of the place phase on the insertion line");
   addInteger(cmd, "--n-t", o.bound.komo.slices_per_phase, "P_full slices per phase");
   addNumber(cmd, "--phase-duration", o.bound.komo.phase_duration,
             "nominal duration of a phase, s (stretched to respect velocity limits)", any);

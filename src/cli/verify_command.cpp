@@ -1,5 +1,6 @@
 // `baustelle verify` (the independent plan verifier) and `baustelle export` (frames for other
 // programs), both reading a plan file without the planner (src/verify).
+#include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -10,6 +11,7 @@
 #include "cli/number_option.hpp"
 #include "core/error.hpp"
 #include "core/file.hpp"
+#include "core/limits.hpp"
 #include "verify/frames.hpp"
 #include "verify/verify.hpp"
 
@@ -30,6 +32,7 @@ void addVerify(CLI::App& app, int* exit_code) {
     bool no_stability = false;
     bool quiet = false;
     double angle_deg = 0.1, max_angle_step_deg = 0.5;
+    std::array<double, 2> robustness_error = {5.0, 0.2};  // mm, degree
     verify::VerifyOptions options;
   };
   auto a = std::make_shared<Args>();
@@ -63,6 +66,24 @@ void addVerify(CLI::App& app, int* exit_code) {
             "m: tool-to-part distance at a grasp's ends", Interval::aboveUpTo(0, 1));
   addNumber(cmd, "--penetration-tolerance", a->options.penetration_tolerance,
             "m: deeper overlaps are collisions", Interval::closed(0, 1));
+  // The plan's own claim unless given (-1); a held part may not pass through its partners.
+  addNumber(cmd, "--contact-tolerance", a->options.contact_tolerance,
+            "m: penetration allowed between a part and its interface partners (default: the "
+            "plan's contact_tolerance option)",
+            Interval::closed(0, limits::kMaxContactTolerance))
+      ->default_str("");
+  // Replays cost a sweep of their subgoal each (and all replays together at most the sweep's
+  // state budget, verify/sweep.hpp); errors beyond 10 cm or 10 degrees are no longer the
+  // robots' positioning errors.
+  addInteger(cmd, "--robustness", a->options.robustness.samples,
+             "replay every placement this many times with the robots' bases and joints off by "
+             "--robustness-error (0: no robustness check)",
+             0, 1000);
+  addNumberPair(cmd, "--robustness-error", a->robustness_error,
+                "mm and degree: the errors of the robustness replays", Interval::closed(0, 100),
+                Interval::closed(0, 10));
+  addInteger(cmd, "--robustness-seed", a->options.robustness.seed,
+             "seed of the robustness replays");
   addNumber(cmd, "--max-step", a->options.max_step,
             "m: largest motion of any point between two checked states", Interval::closed(1e-3, 1));
   addNumber(cmd, "--max-angle-step", a->max_angle_step_deg,
@@ -78,6 +99,8 @@ void addVerify(CLI::App& app, int* exit_code) {
       options.stability = !a->no_stability;
       options.angle_tolerance = a->angle_deg * verify::kDegree;
       options.max_angle_step = a->max_angle_step_deg * verify::kDegree;
+      options.robustness.position_error = a->robustness_error[0] * 1e-3;
+      options.robustness.angle_error = a->robustness_error[1] * verify::kDegree;
       const verify::PlanContext plan = verify::loadPlan(a->plan, a->design, dataDir());
       const verify::VerifyReport report = verify::verifyPlan(plan, options);
       if (!a->json.empty()) {

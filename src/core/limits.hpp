@@ -31,6 +31,11 @@ inline constexpr double kMaxLength = 1e4;
 /// part shrunk to nothing (1e-320) is a point, on which the optimiser's collision features fail.
 inline constexpr double kMinPartScale = 0.1;
 
+/// m: the largest penetration a held part may have with the parts it has interfaces with
+/// (--contact-tolerance of plan and verify, a plan's options.contact_tolerance): beyond a
+/// centimetre parts are not built flush but through each other.
+inline constexpr double kMaxContactTolerance = 0.01;
+
 /// Characters of an input quoted in an error message (a 100000-digit number is not repeated).
 inline constexpr std::size_t kMaxQuoted = 40;
 

@@ -83,18 +83,26 @@ for v in "${numbers[@]}"; do
   done
   for o in --design-seed --seed --n-max --expansions --min-candidates --epsilon --max-candidates \
     --rrt-iterations --rrt-retry-iterations --retry-restarts --rrt-resolution --part-scale --n-t \
-    --phase-duration --max-restarts; do
+    --phase-duration --max-restarts --robot-margin --placing-margin --gripper-margin \
+    --part-margin --contact-tolerance --insertion-distance --insertion-slices; do
     hostile -q plan --generate wall --param bricks=1 --param courses=1 --out "$TMP/p.json" \
       --no-progress "$o" "$v"
   done
   for o in --mu --bolt-tension --ground-bolt-tension --position-tolerance --angle-tolerance \
-    --touch-tolerance --penetration-tolerance --max-step --max-angle-step --max-messages; do
+    --touch-tolerance --penetration-tolerance --max-step --max-angle-step --max-messages \
+    --contact-tolerance --robustness --robustness-seed; do
     hostile verify "$P" "$o" "$v"
   done
+  hostile verify "$P" --robustness 1 --robustness-error "$v" 0.2
+  hostile verify "$P" --robustness 1 --robustness-error 5 "$v"
   hostile export "$P" --frames "$TMP/frames.json" --stride "$v"
   hostile report "$P" --out "$TMP/report" --stride "$v"
   hostile -q plan --resume "$P" --out "$TMP/p.json" --no-progress --seed "$v"
+  hostile -q plan --resume "$P" --out "$TMP/p.json" --no-progress --robot-margin "$v"
 done
+hostile verify "$P" --robustness-error 5
+hostile verify "$P" --robustness-error 5 0.2 7
+hostile verify "$P" --robustness 2 --robustness-error 100 10
 
 # Files: every input and output of every command.
 for f in "${inputs[@]}"; do
@@ -154,8 +162,14 @@ bad_plan options_float '.options.n_t = 1e300'
 bad_plan domain_hash '.domain.hash = "fnv1a64:0000000000000000"'
 bad_plan no_domain 'del(.domain)'
 bad_plan jump '.trajectory.crane[1][0] = 1e29'
+bad_plan contact '.options.contact_tolerance = 1'
+bad_plan contact_type '.options.contact_tolerance = "0.001"'
+bad_plan contact_huge '.options.contact_tolerance = 1e300'
+bad_plan margin '.options.robot_margin = -1'
+bad_plan slices '.options.insertion_slices = 1e9'
+bad_plan insertion '.placements[0].insertion = {"direction": [0, 0, 1], "distance": 1e300, "t_begin": 0}'
 sed 's/"version":1/"version":1e999/' "$P" >"$TMP/version.json"
-for p in "$TMP"/{design_file,crane_urdf,abs_urdf,no_placements,nosuch,tractor,q_hp,short_row,options,options_type,options_float,domain_hash,no_domain,jump,version}.json "$D"; do
+for p in "$TMP"/{design_file,crane_urdf,abs_urdf,no_placements,nosuch,tractor,q_hp,short_row,options,options_type,options_float,domain_hash,no_domain,jump,contact,contact_type,contact_huge,margin,slices,insertion,version}.json "$D"; do
   hostile verify "$p"
   hostile verify "$p" --partial --no-stability
   hostile export "$p" --frames "$TMP/frames.json"

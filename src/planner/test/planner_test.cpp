@@ -384,6 +384,20 @@ TEST(Options, BoundsKeepARunFiniteAndTypesAreExact) {
   EXPECT_NE(whereOf("part_scale", 1e-320).find("--part-scale"), std::string::npos);
   EXPECT_NE(whereOf("rrt", 1).find("expected true or false"), std::string::npos);
   EXPECT_EQ(whereOf("n_t", 500), "accepted");
+  // The true-size options (margins, tolerances, the insertion line) likewise.
+  EXPECT_NE(whereOf("robot_margin", -0.1).find("--robot-margin: -0.1: must be in [0, 1] m"),
+            std::string::npos);
+  EXPECT_NE(whereOf("part_margin", 1e300).find("--part-margin"), std::string::npos);
+  EXPECT_NE(whereOf("gripper_margin", "0.005").find("/options/gripper_margin: expected a number"),
+            std::string::npos);
+  EXPECT_NE(whereOf("contact_tolerance", 0.5).find("--contact-tolerance"), std::string::npos);
+  EXPECT_NE(whereOf("insertion_distance", 3).find("--insertion-distance"), std::string::npos);
+  EXPECT_NE(whereOf("insertion_slices", 2.5).find("/options/insertion_slices: expected an integer"),
+            std::string::npos);
+  EXPECT_NE(whereOf("insertion_slices", 20).find("--insertion-slices"), std::string::npos);
+  EXPECT_NE(whereOf("insertion_slices", 1e10).find("expected an integer"), std::string::npos);
+  EXPECT_EQ(whereOf("placing_margin", 0), "accepted");
+  EXPECT_EQ(whereOf("insertion_distance", 0), "accepted");
 }
 
 // A domain with an action the geometry cannot execute is refused where the action stands

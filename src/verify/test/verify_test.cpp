@@ -341,6 +341,65 @@ TEST(LoadPlan, RejectsBadInputNamingThePath) {
   }
 }
 
+// Issue 18: a plan may not declare its parts' overlaps allowed (options.contact_tolerance is its
+// claim, read as the planner reads it: a number in [0, 0.01] m).
+TEST(VerifyPlan, RefusesAContactToleranceClaimOutOfBounds) {
+  auto whereOf = [](const nlohmann::json& value) {
+    nlohmann::json plan = pavilionPlan();
+    plan["options"]["contact_tolerance"] = value;
+    try {
+      verifyPlan(context(plan), partialOptions());
+    } catch (const InputError& e) {
+      return e.where() + ": " + e.what();
+    }
+    return std::string("accepted");
+  };
+  EXPECT_NE(whereOf(1.0).find("fixture.plan.json: /options/contact_tolerance: 1.0 is not in [0, "
+                              "0.01] m"),
+            std::string::npos)
+      << whereOf(1.0);
+  EXPECT_NE(whereOf("0.001").find("expected a number, got string"), std::string::npos);
+  EXPECT_NE(whereOf(-1e-3).find("/options/contact_tolerance"), std::string::npos);
+  EXPECT_EQ(whereOf(0.002), "accepted");
+  // Given explicitly, the option replaces the claim (which is then not read).
+  nlohmann::json plan = pavilionPlan();
+  plan["options"]["contact_tolerance"] = 1.0;
+  VerifyOptions o = partialOptions();
+  o.contact_tolerance = 1e-3;
+  EXPECT_TRUE(verifyPlan(context(plan), o).ok);
+}
+
+// Issue 18: a motion too large to check is a violation, not a hang, and the states of a sweep
+// and of the robustness replays are bounded.
+TEST(VerifyPlan, MotionTooLargeToCheckAndStateBudgets) {
+  nlohmann::json plan = pavilionPlan();
+  const int j = idleSample(plan);
+  plan["trajectory"]["mobile"][j][0] = 1e29;
+  const VerifyReport r = verifyPlan(context(plan), partialOptions());
+  EXPECT_FALSE(r.ok);
+  EXPECT_TRUE(mentions(ofKind(r, "collision"), "not checked: between t =")) << toText(r);
+
+  const PlanContext c = context(pavilionPlan());
+  SweepOptions so = sweepOptions(partialOptions(), c);
+  so.max_states = 10;
+  const SweepResult stopped =
+      CollisionSweep(c, so, planRobots(c)).run(0, c.numSamples() - 1, [](const SweepPair&) {});
+  EXPECT_GE(stopped.stopped_at, 0);
+  EXPECT_LE(stopped.states_checked, 10);
+  EXPECT_FALSE(stopped.complete());
+
+  RobustnessOptions ro;
+  ro.samples = 2;
+  const RobustnessReport unchecked = checkRobustness(c, so, ro);
+  ASSERT_TRUE(unchecked.checked);
+  EXPECT_GT(unchecked.samples, 0);
+  EXPECT_EQ(unchecked.free_samples, 0);  // not checked is not collision-free
+  bool says = false;
+  for (const PlacementRobustness& p : unchecked.per_placement)
+    says |= p.collision.find("not checked") != std::string::npos;
+  EXPECT_TRUE(says);
+}
+
 // For tests/cli/verify_cli.sh: writes the fixture plan to $BAUSTELLE_VERIFY_WRITE_PLAN.
 TEST(Fixture, WritesThePlanWhenAsked) {
   const char* path = std::getenv("BAUSTELLE_VERIFY_WRITE_PLAN");

@@ -190,12 +190,13 @@ double groundFactor(const KomoModel& m, int slice, int sub, int sched) {
 }
 
 /// The margin factor of held part sched near its target: 0 where it is at or being inserted
-/// into its target, placing_margin / part_margin where it comes to its insertion line, 1
-/// elsewhere (blended in between).
-double targetFactor(const KomoModel& m, int slice, int sub, int sched) {
+/// into its target, placing_margin / part_margin where it comes to its insertion line (0
+/// against its partners: the line's start may touch those it slides along), 1 elsewhere
+/// (blended in between).
+double targetFactor(const KomoModel& m, int slice, int sub, int sched, bool partner = false) {
   const KomoOptions& o = m.options();
   const auto factor = [&](char rule) {
-    if (rule == 1) return 0.0;
+    if (rule == 1 || (rule == 3 && partner)) return 0.0;
     if (rule == 3) return o.part_margin > 0 ? std::min(1.0, o.placing_margin / o.part_margin) : 0.0;
     return 1.0;
   };
@@ -205,22 +206,24 @@ double targetFactor(const KomoModel& m, int slice, int sub, int sched) {
   return (1.0 - u) * a + u * factor(m.slice(slice + 1).near_target[sched]);
 }
 
-/// min over the scheduled parts of targetFactor: the gripper's margin factor.
-double mobileToolTargetFactor(const KomoModel& m, int slice, int sub) {
+/// min over the scheduled parts of targetFactor: where the mobile robot places a part.
+double mobilePlacingFactor(const KomoModel& m, int slice, int sub) {
   double f = 1.0;
   for (int i = 0; i < static_cast<int>(m.schedule().size()); ++i)
     f = std::min(f, targetFactor(m, slice, sub, i));
-  // The start of P_full: the gripper has just released the previous subgoal's last part and
-  // still touches it, so its margin grows from 0 at the start to full at slice 1; after a
-  // release it is 0 up to the retreat pose at slice 1 (between the placed neighbours) and full
-  // from slice 2.
-  if (m.kind() == ProblemKind::kFull) {
-    const double u = static_cast<double>(sub) / m.substeps();
-    const int ramp = m.start().mobile_released ? 1 : 0;
-    if (slice < ramp) f = 0.0;
-    if (slice == ramp) f = std::min(f, u);
-  }
   return f;
+}
+
+/// The start of P_full: the gripper has just released the previous subgoal's last part and
+/// still touches it, so its margin grows from 0 at the start to full at slice 1; after a
+/// release it is 0 up to the retreat pose at slice 1 (between the placed neighbours) and full
+/// from slice 2. 1 elsewhere.
+double mobileReleaseFactor(const KomoModel& m, int slice, int sub) {
+  if (m.kind() != ProblemKind::kFull) return 1.0;
+  const int ramp = m.start().mobile_released ? 1 : 0;
+  if (slice < ramp) return 0.0;
+  if (slice == ramp) return static_cast<double>(sub) / m.substeps();
+  return 1.0;
 }
 
 /// The pose of scheduled part sched at slice when it rests (stock or placed).
@@ -501,9 +504,17 @@ void evalCollisionStatic(const KomoModel& m, KomoWorkspace& w, const Objective& 
       const Carrier c{r, model.bodies[b].link, -1, t, o.sub};
       // The mobile robot placing a part works close to the structure: its gripper reaches
       // between the placed neighbours (margin 0), its other bodies keep placing_margin.
-      const double f = r == kMobile ? mobileToolTargetFactor(m, t, o.sub) : 1.0;
-      const double near = robot.is_tool_body[b] ? options.gripper_margin : options.placing_margin;
-      const double mb = options.robot_margin * f + (r == kMobile ? near : 0.0) * (1 - f);
+      // Where it places a part, and leaving the part it just placed (the start of P_full), the
+      // mobile robot keeps placing_margin, its gripper gripper_margin (0 against the part it
+      // has just released).
+      double mb = options.robot_margin;
+      if (r == kMobile) {
+        const double release = mobileReleaseFactor(m, t, o.sub);
+        const double f = std::min(mobilePlacingFactor(m, t, o.sub), release);
+        const double near =
+            robot.is_tool_body[b] ? options.gripper_margin * release : options.placing_margin;
+        mb = options.robot_margin * f + near * (1 - f);
+      }
       againstStatic(model.bodies[b].shape, data.X_WS[b], c, mb, robot.is_tool_body[b] ? r : -1, -1,
                     !robot.ground_contact[b], options.robot_margin, &m.bodyName(r, b), -1, mb);
     }
@@ -512,11 +523,12 @@ void evalCollisionStatic(const KomoModel& m, KomoWorkspace& w, const Objective& 
     const Pose X_WP = graspWorldPose(m, w, t, o.grasp, o.sub);
     const int part = m.schedule()[i].part;
     const double ground = groundFactor(m, t, o.sub, i);
-    // Near the target the margin blends from part_margin to 0, and to -contact_tolerance for the
-    // interface partners (the part is flush against them at true size).
+    // Near the target the margin blends from part_margin to 0: flush against the interface
+    // partners at true size (the contact tolerance is left for what happens between samples),
+    // clear of everything else; its partners from the slice before the insertion line.
     const double f = targetFactor(m, t, o.sub, i);
     const double margin = options.part_margin * f;
-    const double partner = margin - (1 - f) * options.contact_tolerance;
+    const double partner = options.part_margin * targetFactor(m, t, o.sub, i, true);
     const double ground_margin =
         ground * (scene.touches(part, Interface::kGround) ? partner : margin);
     againstStatic(scene.part_shape[part], X_WP, heldCarrier(m, t, i, o.sub), margin, -1, i,

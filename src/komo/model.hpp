@@ -34,12 +34,13 @@ struct KomoOptions {
   /// from the structure, blended in from robot_margin, and its gripper, which reaches between
   /// the part's neighbours, gripper_margin.
   double placing_margin = 0.02;
-  double gripper_margin = 0.005;
+  double gripper_margin = 0.0;
   double part_margin =
       0.1;  ///< held parts in transit keep this from the static world and each other
   /// Near its target (the place phase's insertion) a held part may touch the parts it has
-  /// interfaces with, and the ground for a ground part, within this penetration (m); it keeps
-  /// clear of everything else.
+  /// interfaces with, and the ground for a ground part (margin 0), and the checks accept this
+  /// penetration there (m, the re-check's and the verifier's claim); it keeps clear of
+  /// everything else.
   double contact_tolerance = 1e-3;
   /// P_full: the last insertion_slices slices of a place phase move the part along the line from
   /// insertion_distance off its target, in the direction its insertion cone leaves open

@@ -42,7 +42,8 @@ nlohmann::json toJson(const PlannerOptions& o) {
           {"part_margin", o.bound.komo.part_margin},
           {"contact_tolerance", o.bound.komo.contact_tolerance},
           {"insertion_distance", o.bound.komo.insertion_distance},
-          {"insertion_slices", o.bound.komo.insertion_slices}};
+          {"insertion_slices", o.bound.komo.insertion_slices},
+          {"min_insertion_up", o.min_insertion_up}};
 }
 
 namespace {
@@ -93,6 +94,7 @@ PlannerOptions optionsFromJson(const nlohmann::json& j, const std::string& file)
   read(j, "contact_tolerance", o.bound.komo.contact_tolerance, file);
   read(j, "insertion_distance", o.bound.komo.insertion_distance, file);
   read(j, "insertion_slices", o.bound.komo.insertion_slices, file);
+  read(j, "min_insertion_up", o.min_insertion_up, file);
   try {
     validate(o);
   } catch (const InputError& e) {
@@ -112,6 +114,8 @@ void validate(const PlannerOptions& o) {
   if (o.max_candidates < 1) bad("--max-candidates", o.max_candidates, "must be at least 1");
   if (!(o.part_scale > 0 && o.part_scale <= 1))
     bad("--part-scale", o.part_scale, "must be in (0, 1]");
+  if (!(o.min_insertion_up >= 0 && o.min_insertion_up <= 1))
+    bad("--min-insertion-up", o.min_insertion_up, "must be in [0, 1]");
   if (o.bound.komo.slices_per_phase < 2)
     bad("--n-t", o.bound.komo.slices_per_phase, "must be >= 2");
   if (!(o.bound.komo.phase_duration > 0))

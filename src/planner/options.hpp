@@ -55,8 +55,14 @@ struct PlannerOptions {
   /// counted (max_restarts) and t_max is a safety net.
   komo::BoundOptions bound = defaultBoundOptions();
   /// --part-scale (DESIGN.md 1): 1 places the parts at their true size, flush against their
-  /// interface partners; 0.8 reproduces the reference paper's experiment.
-  double part_scale = 1.0;
+  /// interface partners; 0.8 reproduces the reference paper's experiment. The default stays 0.8
+  /// until every design of the tests and the demo plans at true size (issue 13).
+  double part_scale = 0.8;
+  /// The grippers insert parts from above: a candidate is deferred while placing it would turn
+  /// an unplaced neighbour's insertion direction from at least this far up (its z component)
+  /// to less, or close it; it would have to slide in sideways under the candidate
+  /// (--min-insertion-up; 0 defers only candidates that close a neighbour's insertion).
+  double min_insertion_up = 0.5;
 
   /// The planner's bound defaults (see bound).
   static komo::BoundOptions defaultBoundOptions();
@@ -65,8 +71,9 @@ struct PlannerOptions {
 /// Options as JSON, keys named after the CLI flags ("psi", "n_max", "expansions",
 /// "min_candidates", "epsilon", "max_candidates", "rrt", "part_scale", "n_t", "phase_duration",
 /// "max_restarts", "t_max_pose", "t_max_seq", "t_max_full", "rrt_iterations",
-/// "rrt_retry_iterations", "retry_restarts", "rrt_resolution", "robot_margin", "placing_margin", "gripper_margin",
-/// "part_margin", "contact_tolerance", "insertion_distance", "insertion_slices").
+/// "rrt_retry_iterations", "retry_restarts", "rrt_resolution", "robot_margin",
+/// "placing_margin", "gripper_margin", "part_margin", "contact_tolerance", "insertion_distance",
+/// "insertion_slices", "min_insertion_up").
 nlohmann::json toJson(const PlannerOptions& options);
 
 /// The inverse of toJson; missing keys keep their defaults. Throws InputError(file, "options.KEY",

@@ -160,6 +160,7 @@ class Planner {
   std::string whyNot(int p) const {
     if (const auto it = blocked_by_.find(p); it != blocked_by_.end()) return it->second;
     if (const std::string* reason = failures_.reason(p)) return *reason;
+    if (const auto it = deferred_by_.find(p); it != deferred_by_.end()) return it->second;
     bool supported = design_.parts[p].ground;
     for (const int n : design_.neighbours[p]) supported = supported || placed_[n];
     if (!supported) return "not supported: no placed neighbour and not a ground part";
@@ -176,6 +177,14 @@ class Planner {
     // A candidate that places a part after neighbours that close its insertion cone cannot be
     // built as rigid motions: dropped before any bound runs (assembly/insertion.hpp).
     std::erase_if(found.candidates, [&](const Candidate& c) { return blocked(c); });
+    // One that would leave a neighbour to be slid in sideways under it waits for that neighbour,
+    // unless every candidate would.
+    std::vector<char> defer(found.candidates.size());
+    for (std::size_t i = 0; i < defer.size(); ++i) defer[i] = closesNeighbour(found.candidates[i]);
+    if (std::ranges::count(defer, 0) > 0) {
+      std::size_t i = 0;
+      std::erase_if(found.candidates, [&](const Candidate&) { return defer[i++] != 0; });
+    }
     komo::Bound* stab = rankBound(hierarchy_);
     for (Candidate& c : found.candidates) {
       if (stab != nullptr) {
@@ -209,6 +218,30 @@ class Planner {
         return true;
       }
       built[p] = 1;
+    }
+    return false;
+  }
+
+  /// Whether placing c's parts would close an unplaced neighbour's insertion, or turn its
+  /// direction from at least min_insertion_up to less (the grippers insert from above); the
+  /// neighbour is remembered for the report.
+  bool closesNeighbour(const Candidate& c) {
+    std::vector<char> built = placed_;
+    for (const int p : c.parts) built[p] = 1;
+    for (const int p : c.parts) {
+      for (const int q : design_.neighbours[p]) {
+        if (built[q]) continue;
+        const ConeDirection after = insertionOf(design_, q, built).cone;
+        const double up = options_.min_insertion_up;
+        if (!after.blocked && after.d.z() >= up) continue;
+        const ConeDirection before = insertionOf(design_, q, placed_).cone;
+        if (before.blocked || (!after.blocked && before.d.z() < up)) continue;
+        if (c.parts.size() == 1)
+          deferred_by_[p] = fmt::format(
+              "deferred: placing it would leave {} to be inserted sideways under it or not at all",
+              design_.parts[q].id);
+        return true;
+      }
     }
     return false;
   }
@@ -287,7 +320,8 @@ class Planner {
   Hierarchy hierarchy_;
   FailureMemory failures_;
   std::vector<char> placed_;
-  std::map<int, std::string> blocked_by_;  ///< parts whose insertion is blocked, and by which
+  std::map<int, std::string> blocked_by_;   ///< parts whose insertion is blocked, and by which
+  std::map<int, std::string> deferred_by_;  ///< parts last deferred for a neighbour, and which
   Eigen::VectorXd last_crane_, last_mobile_;
   std::mt19937_64 unused_rng_;  ///< P_stab draws nothing
 };

@@ -1,0 +1,71 @@
+// True size (issue 13): a brick lowered into the slot between two placed bricks, flush against
+// both, along its insertion cone's one direction (straight down), by P_full, passing the
+// independent re-check.
+
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "design/generate.hpp"
+#include "komo/bounds.hpp"
+#include "robot/kinematics.hpp"
+#include "robot/urdf.hpp"
+
+namespace baustelle::komo {
+namespace {
+
+TEST(Insertion, ABrickIntoTheSlotBetweenTwoNeighboursAtTrueSize) {
+  const Design wall = generateDesign("wall", {{"bricks", 3}, {"courses", 1}}, 1);
+  const std::string dir = BAUSTELLE_SOURCE_DIR "/data/robots/";
+  const RobotModel crane = loadUrdf(dir + "crane.urdf");
+  const RobotModel mobile = loadUrdf(dir + "mobile.urdf");
+  SiteOptions site;
+  site.part_scale = 1.0;
+  const SiteLayout layout = computeSiteLayout(wall, crane, mobile, site);
+  SceneOptions so;
+  so.part_scale = 1.0;
+  const int middle = 1;
+  const std::vector<int> placed = {0, 2}, active = {middle};
+  const Scene scene = makeScene(wall, crane, mobile, layout, placed, active, so);
+  // The slot leaves one direction: up, sliding along both neighbours' faces.
+  const Insertion& ins = scene.insertion[middle];
+  ASSERT_FALSE(ins.cone.blocked);
+  EXPECT_NEAR((ins.cone.d - Vec3::UnitZ()).norm(), 0, 1e-9);
+  EXPECT_EQ(ins.cone.tight, 2);
+  EXPECT_TRUE(scene.touches(middle, 0) && scene.touches(middle, 2) &&
+              scene.touches(middle, Interface::kGround));
+
+  const Skeleton skeleton = sequentialSkeleton(active);
+  const StartState start = siteStartState(layout);
+  BoundOptions options;
+  std::mt19937_64 rng(1);
+  const BoundVerdict seq = solveSequence(scene, skeleton, start, options, rng);
+  ASSERT_TRUE(seq.feasible) << seq.reason;
+  const BoundVerdict full = solveFull(scene, skeleton, start, options, rng, &seq);
+  ASSERT_TRUE(full.feasible) << full.reason;
+  EXPECT_TRUE(full.rechecked && full.recheck.ok) << full.recheck.summary();
+  // The solution records the straight insertion, and the part is on the line at its slices.
+  ASSERT_EQ(full.solution.insertions.size(), 1u);
+  const Solution::Insertion& line = full.solution.insertions[0];
+  EXPECT_EQ(line.part, middle);
+  EXPECT_NEAR((line.d_W - Vec3::UnitZ()).norm(), 0, 1e-9);
+  const int e_place = full.solution.action_slices.back();
+  EXPECT_EQ(line.begin, e_place - options.komo.insertion_slices);
+  const Solution::Grasp& g = full.solution.grasps.back();
+  ASSERT_EQ(g.robot, kMobile);
+  RobotData data(scene.model(kMobile));
+  data.X_WB = scene.robots[kMobile].X_WB;
+  const Pose& X_target = scene.X_WP_target[middle];
+  for (int t = line.begin; t <= e_place; ++t) {
+    forwardKinematics(scene.model(kMobile), data, full.solution.q[kMobile][t]);
+    const Pose X = data.X_WL[scene.robots[kMobile].tool_frame] * g.X_HP;
+    const Vec3 off = X.translation() - X_target.translation();
+    const double along = off.dot(Vec3::UnitZ());
+    EXPECT_LT((off - along * Vec3::UnitZ()).norm(), 1e-3) << "slice " << t;
+    EXPECT_GE(along, -1e-3) << "slice " << t;
+    EXPECT_LE(along, line.distance + 1e-3) << "slice " << t;
+  }
+}
+
+}  // namespace
+}  // namespace baustelle::komo

@@ -620,6 +620,14 @@ Eigen::VectorXd initialiseFull(KomoProblem& full, const Solution& seq) {
   // After a placement the arm first backs out along itself, in line, before the base travels.
   if (full.start().mobile_released && std::next(keys[kMobile].begin())->first > n / 2 + 1)
     keys[kMobile][n / 2] = Keyframe{backAlongTool(scene, seq.q[kMobile][0], kInLineApproach), 0};
+  // Out along the released part's insertion line first (the retreat feature at slice 1).
+  const Vec3& out = full.start().release_direction;
+  if (full.start().mobile_released && out.squaredNorm() > 0 && n > 2) {
+    const Eigen::VectorXd& q0 = seq.q[kMobile][0];
+    Pose X_WT = toolPose(scene, kMobile, q0);
+    X_WT.translation() += full.options().approach_distance * out;
+    keys[kMobile][1] = Keyframe{toolConfigurationFor(scene, kMobile, X_WT, q0), 0};
+  }
   // Zero velocity at the switches: the slice before a switch repeats it.
   const auto hold = [&](int robot, int s) { keys[robot][s - 1] = Keyframe{keys[robot][s].q, 0}; };
   for (int k = 0; k < K; ++k) {
@@ -678,8 +686,13 @@ Eigen::VectorXd initialiseFull(KomoProblem& full, const Solution& seq) {
             Keyframe{backAlongTool(scene, keys[kMobile][e_ho - 2].q, kInLineApproach), 0};
     }
     if (e_pl + 1 <= S) {
-      const Pose X_WG =
+      Pose X_WG =
           scene.X_WP_target[p.part] * retracted(scene, kMobile, X_mobile, delta).inverse();
+      if (full.model().insertsAlongLine(p)) {  // back out along the insertion line
+        Pose X_out = scene.X_WP_target[p.part];
+        X_out.translation() += delta * scene.insertion[p.part].cone.d;
+        X_WG = X_out * X_mobile.inverse();
+      }
       keys[kMobile][e_pl + 1] =
           Keyframe{toolConfigurationFor(scene, kMobile, X_WG, keys[kMobile][e_pl].q), 0};
       // And it leaves in line, halfway to its next keyframe.

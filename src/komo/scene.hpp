@@ -127,6 +127,10 @@ struct StartState {
   /// approach_distance back along the approach axis at slice 1), so the gripper does not cut
   /// through that part or its neighbours on the way out.
   bool mobile_released = false;
+  /// When that part was inserted along a line (its cone's direction d, world frame): the
+  /// retreat goes back out along d instead, the way the gripper came in with the part. Zero
+  /// otherwise.
+  Vec3 release_direction = Vec3::Zero();
   const Eigen::VectorXd& q(int robot) const { return robot == kCrane ? q_crane : q_mobile; }
 };
 

@@ -24,6 +24,14 @@ namespace baustelle::planner {
 
 namespace {
 
+/// The direction the gripper backs out along after the plan's last placement: that part's
+/// insertion line, zero when it approached freely (or nothing was placed).
+Vec3 releaseDirection(const plan::Plan& plan) {
+  if (plan.placements.empty() || !plan.placements.back().insertion) return Vec3::Zero();
+  const std::array<double, 3>& d = plan.placements.back().insertion->direction;
+  return Vec3(d[0], d[1], d[2]);
+}
+
 /// The outcome of one subgoal attempt at one horizon.
 struct Attempt {
   bool success = false;
@@ -64,11 +72,12 @@ class Planner {
   }
   const SiteLayout& layout() const { return layout_; }
 
-  void restore(const plan::PlannerState& state, const Eigen::VectorXd& crane,
-               const Eigen::VectorXd& mobile) {
-    failures_.restore(state.failures, design_);
-    last_crane_ = crane;
-    last_mobile_ = mobile;
+  /// Continue after the plan so far: its failure memory and where it left the robots.
+  void restore(const plan::Plan& plan) {
+    failures_.restore(plan.status.planner_state.failures, design_);
+    last_crane_ = plan.trajectory.q[kCrane].back();
+    last_mobile_ = plan.trajectory.q[kMobile].back();
+    last_release_ = releaseDirection(plan);
   }
 
   /// The receding horizon (planner.hpp): subgoals until every part is placed or none can be.
@@ -256,6 +265,7 @@ class Planner {
     const std::vector<int> placed = placedList();
     komo::StartState start{last_crane_, last_mobile_};
     start.mobile_released = !placed.empty();
+    start.release_direction = last_release_;
     for (std::size_t c = 0; c < all.size(); ++c) {
       const Candidate& cand = all[c];
       ++a.candidates.evaluated;
@@ -297,6 +307,7 @@ class Planner {
     for (const int p : a.chosen.parts) placed_[p] = 1;
     last_crane_ = writer.plan().trajectory.q[kCrane].back();
     last_mobile_ = writer.plan().trajectory.q[kMobile].back();
+    last_release_ = releaseDirection(writer.plan());
   }
 
   /// The horizon state, the failure memory and the statistics, for the next write.
@@ -323,6 +334,7 @@ class Planner {
   std::map<int, std::string> blocked_by_;   ///< parts whose insertion is blocked, and by which
   std::map<int, std::string> deferred_by_;  ///< parts last deferred for a neighbour, and which
   Eigen::VectorXd last_crane_, last_mobile_;
+  Vec3 last_release_ = Vec3::Zero();  ///< StartState::release_direction of the next subgoal
   std::mt19937_64 unused_rng_;  ///< P_stab draws nothing
 };
 
@@ -344,7 +356,7 @@ PlanResult runPlanner(const PlanInput& input, const PlannerOptions& options_in,
   if (!resume) {
     const SiteLayout& l = planner.layout();
     plan::PlanWriter writer(plan::startPlan(std::move(header), l.crane_q_start, l.mobile_q_start));
-    planner.restore({}, l.crane_q_start, l.mobile_q_start);
+    planner.restore(writer.plan());
     return planner.run(writer, out_path, Horizon(options.n_max), progress);
   }
   const plan::Header& h = resume->header;
@@ -354,8 +366,7 @@ PlanResult runPlanner(const PlanInput& input, const PlannerOptions& options_in,
   for (const plan::Placement& p : resume->placements)
     if (input.design->indexOf(p.part) < 0)
       throw InputError(resume_file, "placements", fmt::format("unknown part '{}'", p.part));
-  const plan::Trajectory& t = resume->trajectory;
-  planner.restore(resume->status.planner_state, t.q[kCrane].back(), t.q[kMobile].back());
+  planner.restore(*resume);
   plan::PlanWriter writer(*resume);
   writer.status() = {};
   const plan::PlannerState& state = resume->status.planner_state;

@@ -686,8 +686,7 @@ Eigen::VectorXd initialiseFull(KomoProblem& full, const Solution& seq) {
             Keyframe{backAlongTool(scene, keys[kMobile][e_ho - 2].q, kInLineApproach), 0};
     }
     if (e_pl + 1 <= S) {
-      Pose X_WG =
-          scene.X_WP_target[p.part] * retracted(scene, kMobile, X_mobile, delta).inverse();
+      Pose X_WG = scene.X_WP_target[p.part] * retracted(scene, kMobile, X_mobile, delta).inverse();
       if (full.model().insertsAlongLine(p)) {  // back out along the insertion line
         Pose X_out = scene.X_WP_target[p.part];
         X_out.translation() += delta * scene.insertion[p.part].cone.d;

@@ -15,6 +15,7 @@
 #include "planner/failure_memory.hpp"
 #include "planner/hierarchy.hpp"
 #include "planner/horizon.hpp"
+#include "planner/insertion_order.hpp"
 #include "planner/plan_records.hpp"
 #include "planner/statistics.hpp"
 #include "site/layout.hpp"
@@ -231,28 +232,16 @@ class Planner {
     return false;
   }
 
-  /// Whether placing c's parts would close an unplaced neighbour's insertion, or turn its
-  /// direction from at least min_insertion_up to less (the grippers insert from above); the
-  /// neighbour is remembered for the report.
+  /// Whether c waits for an unplaced neighbour (planner/insertion_order.hpp); the neighbour is
+  /// remembered for the report.
   bool closesNeighbour(const Candidate& c) {
-    std::vector<char> built = placed_;
-    for (const int p : c.parts) built[p] = 1;
-    for (const int p : c.parts) {
-      for (const int q : design_.neighbours[p]) {
-        if (built[q]) continue;
-        const ConeDirection after = insertionOf(design_, q, built).cone;
-        const double up = options_.min_insertion_up;
-        if (!after.blocked && after.d.z() >= up) continue;
-        const ConeDirection before = insertionOf(design_, q, placed_).cone;
-        if (before.blocked || (!after.blocked && before.d.z() < up)) continue;
-        if (c.parts.size() == 1)
-          deferred_by_[p] = fmt::format(
-              "deferred: placing it would leave {} to be inserted sideways under it or not at all",
-              design_.parts[q].id);
-        return true;
-      }
-    }
-    return false;
+    const std::optional<int> q =
+        closedNeighbour(design_, placed_, c.parts, options_.min_insertion_up);
+    if (q && c.parts.size() == 1)
+      deferred_by_[c.parts[0]] = fmt::format(
+          "deferred: placing it would leave {} to be inserted sideways under it or not at all",
+          design_.parts[*q].id);
+    return q.has_value();
   }
 
   /// Steps 1-3 of planner.hpp for one subgoal at horizon n_h.
@@ -335,7 +324,7 @@ class Planner {
   std::map<int, std::string> deferred_by_;  ///< parts last deferred for a neighbour, and which
   Eigen::VectorXd last_crane_, last_mobile_;
   Vec3 last_release_ = Vec3::Zero();  ///< StartState::release_direction of the next subgoal
-  std::mt19937_64 unused_rng_;  ///< P_stab draws nothing
+  std::mt19937_64 unused_rng_;        ///< P_stab draws nothing
 };
 
 void requireSame(bool same, const std::string& file, const std::string& where, const char* what) {

@@ -77,6 +77,7 @@ void rankCandidates(std::vector<Candidate>& all, int n_h, int min_candidates, do
   if (n_h > 1) all.resize(prefix);
   std::stable_sort(all.begin(), all.end(), [](const Candidate& x, const Candidate& y) {
     if (x.known_failing != y.known_failing) return !x.known_failing;
+    if (x.deferred != y.deferred) return !x.deferred;
     if (x.in_prefix != y.in_prefix) return x.in_prefix;
     if (x.psi != y.psi) return x.psi < y.psi;
     return x.order < y.order;

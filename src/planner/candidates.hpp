@@ -24,6 +24,9 @@ struct Candidate {
   int order = 0;           ///< breadth-first position
   /// A part of it failed recently and still waits (failure_memory.hpp): it goes after the rest.
   bool known_failing = false;
+  /// Placing it would leave an unplaced neighbour to be slid in sideways under it
+  /// (insertion_order.hpp): it goes after the rest, before the waiting ones.
+  bool deferred = false;
   /// A part of it failed before, alone or with others: it gets the retry budgets.
   bool retried = false;
   bool in_prefix = false;  ///< in B' (the epsilon rule's set)
@@ -60,7 +63,8 @@ std::size_t epsilonPrefix(std::span<const Candidate> all, int min_candidates, do
 
 /// The order in which candidates meet the geometric bounds: B' first (at n_h > 1 only B', at
 /// most max_candidates of it; at n_h = 1 every candidate, so that no buildable part is missed),
-/// ranked by psi, then breadth-first order; candidates with a waiting part after all others.
+/// ranked by psi, then breadth-first order; deferred candidates after those, and candidates with
+/// a waiting part after all others.
 void rankCandidates(std::vector<Candidate>& all, int n_h, int min_candidates, double epsilon,
                     int max_candidates);
 

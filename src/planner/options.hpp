@@ -58,9 +58,9 @@ struct PlannerOptions {
   /// interface partners; 0.8 reproduces the reference paper's experiment. The default stays 0.8
   /// until every design of the tests and the demo plans at true size (issue 13).
   double part_scale = 0.8;
-  /// The grippers insert parts from above: a candidate is deferred while placing it would turn
-  /// an unplaced neighbour's insertion direction from at least this far up (its z component)
-  /// to less, or close it; it would have to slide in sideways under the candidate
+  /// The grippers insert parts from above: a candidate goes after the others while placing it
+  /// would turn an unplaced neighbour's insertion direction from at least this far up (its z
+  /// component) to less, or close it; it would have to slide in sideways under the candidate
   /// (--min-insertion-up; 0 defers only candidates that close a neighbour's insertion).
   double min_insertion_up = 0.5;
 

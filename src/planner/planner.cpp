@@ -187,14 +187,9 @@ class Planner {
     // A candidate that places a part after neighbours that close its insertion cone cannot be
     // built as rigid motions: dropped before any bound runs (assembly/insertion.hpp).
     std::erase_if(found.candidates, [&](const Candidate& c) { return blocked(c); });
-    // One that would leave a neighbour to be slid in sideways under it waits for that neighbour,
-    // unless every candidate would.
-    std::vector<char> defer(found.candidates.size());
-    for (std::size_t i = 0; i < defer.size(); ++i) defer[i] = closesNeighbour(found.candidates[i]);
-    if (std::ranges::count(defer, 0) > 0) {
-      std::size_t i = 0;
-      std::erase_if(found.candidates, [&](const Candidate&) { return defer[i++] != 0; });
-    }
+    // One that would leave a neighbour to be slid in sideways under it goes after the others:
+    // the neighbour first, when it can be built.
+    for (Candidate& c : found.candidates) c.deferred = closesNeighbour(c);
     komo::Bound* stab = rankBound(hierarchy_);
     for (Candidate& c : found.candidates) {
       if (stab != nullptr) {

@@ -93,6 +93,12 @@ TEST(Ranking, PrefixByPsiThenTheRestWaitingPartsLast) {
   rankCandidates(all, 1, 2, 0.5, 6);
   EXPECT_EQ(orders(all), (std::vector<int>{2, 0, 3, 4, 1}));
   EXPECT_TRUE(all[0].in_prefix && all[1].in_prefix && !all[2].in_prefix);
+  // A deferred candidate goes after the other candidates and before the waiting ones.
+  all = withPsi({0, -1, -0.4, -5, -3});
+  all[1].known_failing = true;
+  all[2].deferred = true;
+  rankCandidates(all, 1, 2, 0.5, 6);
+  EXPECT_EQ(orders(all), (std::vector<int>{0, 3, 4, 2, 1}));
   // At n_h > 1 only B' is kept, at most max_candidates of it.
   all = withPsi({0, -1, -0.4, -5, -3});
   rankCandidates(all, 2, 2, 0.5, 2);

@@ -485,10 +485,37 @@ class Verifier {
     report_.min_distance = r.min_distance;
   }
 
+  // Interpolated states between the check at sample i (of grasp g's robot) and one dq further,
+  // for the insertion check: any point of the part moves at most position_tolerance and it
+  // turns at most angle_tolerance from one to the next (bounds from the kinematics at i).
+  int insertionSteps(const PlanGrasp& g, int i, const Eigen::VectorXd& dq) {
+    const PlanRobot& robot = c_.robots[g.robot];
+    RobotData& data = data_[g.robot];
+    kinematics(robot, data, c_.q[g.robot][i]);
+    const Vec3 p = (framePose(data, robot.tool_frame) * g.X_HP).translation();
+    const double radius = c_.part_radius[g.part];
+    double move = 0, turn = 0;
+    for (const int j : robot.model.links[robot.tool_frame].support) {
+      const Joint& joint = robot.model.joints[j];
+      const double step = std::abs(dq[joint.q_index]);
+      if (joint.type == JointType::kPrismatic) {
+        move += step;
+      } else {
+        move += step * ((p - data.p_WJ[j]).norm() + radius);
+        turn += step;
+      }
+    }
+    // At most 1e5 states an interval (a jump that large is a joint limit or velocity violation).
+    const double steps =
+        std::ceil(std::max(move / o_.position_tolerance, turn / o_.angle_tolerance));
+    return static_cast<int>(std::clamp(steps, 1.0, 1e5));
+  }
+
   // [insertion] from t_begin to its placement a part recorded as inserted along a line is on
-  // that line (within position_tolerance, at the trajectory's samples) with its target's
-  // orientation, and the line's direction leaves its target without penetrating the partners
-  // placed before it (d . n >= 0 for every contact normal, from the design's interfaces).
+  // that line (within position_tolerance, at the trajectory's samples and at the interpolated
+  // states between them, insertionSteps) with its target's orientation, and the line's
+  // direction leaves its target without penetrating the partners placed before it (d . n >= 0
+  // for every contact normal, from the design's interfaces).
   void checkInsertions() {
     std::vector<int> last_grasp(c_.numParts(), -1);
     for (std::size_t k = 0; k < c_.grasps.size(); ++k) {
@@ -525,9 +552,7 @@ class Verifier {
                           other >= 0 ? id(other) : std::string("the ground"), d.dot(n)));
       }
       double worst = 0, worst_t = 0;
-      for (int i = g.begin; i >= 0 && i <= g.end; ++i) {
-        if (c_.t[i] < ins->t_begin - 1e-9) continue;
-        const Pose X = partPose(g, i);
+      const auto measure = [&](const Pose& X, double t) {
         const Vec3 o = X.translation() - X_target.translation();
         const double along = std::clamp(o.dot(d), 0.0, ins->distance);
         const double off =
@@ -535,8 +560,30 @@ class Verifier {
                                          o_.angle_tolerance * o_.position_tolerance;
         if (off > worst) {
           worst = off;
-          worst_t = c_.t[i];
+          worst_t = t;
         }
+      };
+      int prev = -1;
+      for (int i = g.begin; i >= 0 && i <= g.end; ++i) {
+        if (c_.t[i] < ins->t_begin - 1e-9) continue;
+        // Between two samples on the line the robot moves along the linear interpolation of
+        // its joints: checked where the part has moved at most position_tolerance and turned
+        // at most angle_tolerance since the last check (a turn about its own axis or an arc
+        // between samples on the line leaves it too).
+        if (prev >= 0) {
+          const Eigen::VectorXd& qa = c_.q[g.robot][prev];
+          const Eigen::VectorXd dq = c_.q[g.robot][i] - qa;
+          const int steps = std::max(insertionSteps(g, prev, dq), insertionSteps(g, i, dq));
+          for (int s = 1; s < steps; ++s) {
+            const double f = static_cast<double>(s) / steps;
+            RobotData& data = data_[g.robot];
+            kinematics(c_.robots[g.robot], data, qa + f * dq);
+            measure(framePose(data, c_.robots[g.robot].tool_frame) * g.X_HP,
+                    c_.t[prev] + f * (c_.t[i] - c_.t[prev]));
+          }
+        }
+        measure(partPose(g, i), c_.t[i]);
+        prev = i;
       }
       if (worst > o_.position_tolerance)
         add(worst_t, "insertion", id(pl.part),

@@ -113,6 +113,7 @@ struct CollisionSweep::Impl {
   std::vector<char> on_ground;             // per part: has a ground interface
   std::array<RobotData, kNumRobots> data_a, data_b, data_s;
   std::vector<Static> statics;
+  std::vector<char> at_target;  // per part: at its target (placed) at the current interval
   std::vector<Moving> robot_moving, moving;
   AabbTree tree;
   std::vector<int> stack;
@@ -179,18 +180,28 @@ struct CollisionSweep::Impl {
   bool designContact(const Moving& a, bool b_tool, int b_part, bool b_ground,
                      const std::vector<char>& handled) const {
     if (!o.skip_design_contacts) return false;
-    const auto heldContact = [&](int held, bool other_tool, int other_part, bool ground) {
-      return other_tool || ground ? true : other_part >= 0 && arePartners(held, other_part);
+    const auto heldContact = [&](bool other_tool, int other_part, bool ground) {
+      return other_tool || ground ? true : other_part >= 0 && partnerContact(a, other_part);
     };
-    if (a.part >= 0 && heldContact(a.part, b_tool, b_part, b_ground)) return true;
+    if (a.part >= 0 && heldContact(b_tool, b_part, b_ground)) return true;
     if (b_part >= 0 && a.tool && handled[b_part]) return true;
     return false;
   }
 
-  // The penetration a pair may have: contact_tolerance for a held part and its partners.
+  // A held part near its target against an interface partner at its own (SweepOptions::
+  // contact_distance).
+  bool partnerContact(const Moving& a, int b_part) const {
+    if (a.part < 0 || !arePartners(a.part, b_part) || !at_target[b_part]) return false;
+    const Vec3& target = c.design.parts[a.part].X_WP.translation();
+    return std::min((a.X_a.translation() - target).norm(), (a.X_b.translation() - target).norm()) <=
+           o.contact_distance;
+  }
+
+  // The penetration a pair may have: contact_tolerance for a held part and its partners near
+  // its target, and for a ground part and the ground.
   double tolerance(const Moving& a, int b_part, bool b_ground) const {
-    if (a.part >= 0 &&
-        ((b_part >= 0 && arePartners(a.part, b_part)) || (b_ground && arePartners(a.part, -1))))
+    if ((b_part >= 0 && partnerContact(a, b_part)) ||
+        (a.part >= 0 && b_ground && arePartners(a.part, -1)))
       return o.contact_tolerance;
     return o.penetration_tolerance;
   }
@@ -228,6 +239,7 @@ struct CollisionSweep::Impl {
     const int n = c.numParts();
     tree = AabbTree();
     statics.assign(n, Static{});
+    at_target.assign(n, 0);
     for (int p = 0; p < n; ++p) {
       statics[p].shape = &c.part_shape[p];
       statics[p].part = p;
@@ -271,6 +283,7 @@ struct CollisionSweep::Impl {
     for (int p = 0; p < n; ++p) {
       if (placed_at[p] >= 0 && placed_at[p] < first) {
         statics[p].X = c.design.parts[p].X_WP;
+        at_target[p] = 1;
         insert(p);
       } else if (c.has_stock[p] && (first_grasp[p] < 0 || first_grasp[p] > first)) {
         statics[p].X = c.X_WP_stock[p];
@@ -317,6 +330,7 @@ struct CollisionSweep::Impl {
       for (const int p : picks[i]) erase(p);
       for (const int p : places[i]) {
         statics[p].X = c.design.parts[p].X_WP;
+        at_target[p] = 1;
         insert(p);
       }
       for (const int k : grasp_starts[i]) active.push_back(&c.grasps[k]);

@@ -26,6 +26,10 @@ struct SweepOptions {
   /// m: a held part may penetrate the parts it has interfaces with (at their targets) and the
   /// ground, for a ground part, this deep: they are built flush against each other.
   double contact_tolerance = 1e-3;
+  /// m: ... but only while the held part is this close to its target (at either end of the
+  /// interval) and the partner is at its own: the insertion's last stretch, not a brush against
+  /// a partner on the way or in the stock.
+  double contact_distance = 0.25;
   bool distance_skipping = true;  ///< false: every candidate pair at every state (cross-checks)
   /// Pairs whose swept boxes come this close are measured too (at an interval's first state,
   /// then as often as the collision check needs): for clearance reports. 0: only the pairs the

@@ -535,5 +535,119 @@ TEST(TrueSize, InsertionLineIsCheckedBetweenSamples) {
   EXPECT_TRUE(s.ok) << toText(s);
 }
 
+// P001's pose `gap` beside P000's outer face (-x: about 1 m from P001's own target; a
+// negative gap goes into P000).
+Pose outerSlot(double gap) { return shifted(target("P000"), -0.5 - gap, 0, 0); }
+
+TEST(TrueSize, ContactToleranceAppliesOnlyNearTheTarget) {
+  // The contact tolerance raised to 5 mm (as an option, and as the plan's claim). P001 4 mm into
+  // P000's outer face, 1 m from its own target, is a brush against its partner on the way, not
+  // its insertion: a collision naming both parts. A verifier that gave interface partners the
+  // contact tolerance anywhere accepts it (it did, before SweepOptions::contact_distance).
+  VerifyOptions o = options();
+  o.contact_tolerance = 5e-3;
+  const nlohmann::json claim = {{"contact_tolerance", 5e-3}};
+  for (const VerifyReport& r : {verifyPlan(slotPlan("P001", outerSlot(-4e-3)), o),
+                                verifyPlan(slotPlan("P001", outerSlot(-4e-3), claim), options())}) {
+    EXPECT_FALSE(r.ok);
+    const auto collisions = ofKind(r, "collision");
+    ASSERT_EQ(collisions.size(), r.violations.size()) << toText(r);  // only collisions
+    ASSERT_FALSE(collisions.empty());
+    for (const Violation& v : collisions) {
+      EXPECT_EQ(v.parts, "P001, P000") << toText(r);
+      EXPECT_NE(v.message.find("overlap by 4 mm"), std::string::npos) << v.message;
+    }
+    EXPECT_NEAR(r.min_distance, -4e-3, 1e-6) << toText(r);
+  }
+  // The same depth into P000's inner face, sliding down onto P001's target: the insertion's last
+  // stretch, within the 5 mm tolerance, verifies. A verifier that dropped the contact tolerance
+  // altogether (or measured the distance to the target wrongly) fails here.
+  for (const VerifyReport& r :
+       {verifyPlan(neighbourPlan(4e-3), o), verifyPlan(neighbourPlan(4e-3, claim), options())}) {
+    EXPECT_TRUE(r.ok) << toText(r);
+    EXPECT_NEAR(r.min_distance, -4e-3, 1e-6) << toText(r);
+  }
+  // With the default 1 mm tolerance the target side is a collision again.
+  EXPECT_FALSE(verifyPlan(neighbourPlan(4e-3), options()).ok);
+}
+
+TEST(TrueSize, NoContactToleranceAgainstAPartnerInTheStock) {
+  // P000 stocked at its own target pose and never planned: the same geometry as a placed P000,
+  // but P000 is in the stock. P001 sliding 2 mm into it onto its target, with the contact
+  // tolerance at 2.5 mm, verifies against the placed P000 and is a collision against the stocked
+  // one: the tolerance is for a partner at its target. A verifier that gave the tolerance to a
+  // partner wherever it was accepts both (it did, before SweepOptions::contact_distance).
+  VerifyOptions o = options();
+  o.contact_tolerance = 2.5e-3;
+  EXPECT_TRUE(verifyPlan(neighbourPlan(2e-3), o).ok);
+
+  PlanBuilder b;
+  const Pose into = shifted(target("P001"), -2e-3, 0, 0);
+  b.carry("P001", {atHeight(into, kTransit), into});
+  plan::Plan p = b.context().plan;
+  bool moved = false;
+  for (plan::StockRecord& s : p.header.site.stock)
+    if (s.part == "P000") {
+      s.X_WP = plan::toRecord(target("P000"));
+      moved = true;
+    }
+  ASSERT_TRUE(moved);
+  const PlanContext c = planContext(p, "true_size.plan.json", "", dataDir());
+  ASSERT_LT(
+      (c.X_WP_stock[c.design.indexOf("P000")].translation() - target("P000").translation()).norm(),
+      1e-12);
+  const VerifyReport r = verifyPlan(c, o);
+  EXPECT_FALSE(r.ok);
+  EXPECT_EQ(r.parts_placed, 1);
+  const auto collisions = ofKind(r, "collision");
+  ASSERT_EQ(collisions.size(), r.violations.size()) << toText(r);
+  ASSERT_FALSE(collisions.empty());
+  for (const Violation& v : collisions) {
+    EXPECT_EQ(v.parts, "P001, P000") << toText(r);
+    EXPECT_NE(v.message.find("overlap by 2 mm"), std::string::npos) << v.message;
+  }
+}
+
+TEST(TrueSize, RobustnessChecksAPartnerAwayFromTheTarget) {
+  constexpr int kSamples = 20;
+  constexpr int kSeeds = 5;
+  // P001 lowered 1 mm beside P000's outer face, 1 m from its own target, then placed flush
+  // against P000's inner face. The pass is no design contact: the plan verifies with 1 mm
+  // clearance there, and the replays whose errors push P001 towards P000 hit it (one face only,
+  // so fewer than P002's pass on both sides: about 40%). A robustness check that skipped a held
+  // part's partners wherever it was finds every replay free (it did, 100 of 100, before
+  // SweepOptions::contact_distance).
+  const PlanContext tight = slotPlan("P001", outerSlot(1e-3));
+  int free_replays = 0;
+  for (int seed = 1; seed <= kSeeds; ++seed) {
+    const VerifyReport a = verifyPlan(tight, robustnessOptions(kSamples, seed));
+    EXPECT_TRUE(a.ok) << toText(a);
+    ASSERT_EQ(a.clearance.size(), 2u);
+    EXPECT_NEAR(a.clearance[1].min_distance, 1e-3, 1e-6) << toText(a);
+    EXPECT_EQ(a.clearance[1].between, "P001, P000");
+    const RobustnessReport& ra = a.robustness;
+    ASSERT_TRUE(ra.checked);
+    ASSERT_EQ(ra.per_placement.size(), 2u);
+    EXPECT_EQ(ra.per_placement[0].free, kSamples) << ra.per_placement[0].collision;
+    EXPECT_EQ(ra.per_placement[1].parts, "P001");
+    EXPECT_EQ(ra.per_placement[1].samples, kSamples);
+    EXPECT_LT(ra.per_placement[1].free, kSamples) << "seed " << seed << "\n" << toText(a);
+    EXPECT_NE(ra.per_placement[1].collision.find("P001, P000"), std::string::npos)
+        << ra.per_placement[1].collision;
+    EXPECT_EQ(ra.robust_placements, 1);
+    free_replays += ra.per_placement[1].free;
+  }
+  EXPECT_LE(free_replays, kSeeds * kSamples * 3 / 4);  // at least a quarter of the replays hit P000
+
+  // 10 cm beside it: every replay is free, the flush placement at the target included (a design
+  // contact, still skipped). A check that counted the contact at the target fails here.
+  const VerifyReport b =
+      verifyPlan(slotPlan("P001", outerSlot(0.1)), robustnessOptions(kSamples, 7));
+  EXPECT_TRUE(b.ok) << toText(b);
+  EXPECT_NEAR(b.clearance[1].min_distance, 0.1, 1e-6) << toText(b);
+  EXPECT_EQ(b.robustness.robust_placements, 2) << toText(b);
+  EXPECT_EQ(b.robustness.free_samples, 2 * kSamples) << toText(b);
+}
+
 }  // namespace
 }  // namespace baustelle::verify

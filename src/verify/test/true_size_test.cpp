@@ -24,6 +24,7 @@
 #include "robot/urdf.hpp"
 #include "site/layout.hpp"
 #include "verify/verify.hpp"
+#include "violations.hpp"
 
 namespace baustelle::verify {
 namespace {
@@ -233,12 +234,7 @@ VerifyOptions options() {
   return o;
 }
 
-std::vector<Violation> ofKind(const VerifyReport& r, const std::string& kind) {
-  std::vector<Violation> out;
-  for (const Violation& v : r.violations)
-    if (v.kind == kind) out.push_back(v);
-  return out;
-}
+using test::ofKind;
 
 // P000 straight down onto its target.
 void placeP000(PlanBuilder& b) { b.carry("P000", {atHeight(target("P000"), kTransit)}); }

@@ -9,6 +9,7 @@
 #include "core/error.hpp"
 #include "plan_fixture.hpp"
 #include "robot/kinematics.hpp"
+#include "violations.hpp"
 
 namespace baustelle::verify {
 namespace {
@@ -27,13 +28,7 @@ VerifyOptions partialOptions() {
   return o;
 }
 
-// Violations of one kind, for assertions with readable failure output.
-std::vector<Violation> ofKind(const VerifyReport& r, const std::string& kind) {
-  std::vector<Violation> out;
-  for (const Violation& v : r.violations)
-    if (v.kind == kind) out.push_back(v);
-  return out;
-}
+using test::ofKind;
 
 bool mentions(const std::vector<Violation>& vs, const std::string& text) {
   return std::any_of(vs.begin(), vs.end(), [&](const Violation& v) {

@@ -73,7 +73,7 @@ RobotFile robotFile(const std::string& flag, const std::string& value) {
 }
 
 /// The flags of the options a plan records (planner/options.hpp toJson keys; --no-rrt is "rrt").
-constexpr std::array<std::pair<const char*, const char*>, 22> kRecordedOptions = {{
+constexpr std::array<std::pair<const char*, const char*>, 23> kRecordedOptions = {{
     {"--psi", "psi"},
     {"--n-max", "n_max"},
     {"--expansions", "expansions"},
@@ -96,6 +96,7 @@ constexpr std::array<std::pair<const char*, const char*>, 22> kRecordedOptions =
     {"--contact-tolerance", "contact_tolerance"},
     {"--insertion-distance", "insertion_distance"},
     {"--insertion-slices", "insertion_slices"},
+    {"--min-insertion-up", "min_insertion_up"},
 }};
 
 [[noreturn]] void conflict(const std::string& flag, const std::string& given,
@@ -192,6 +193,8 @@ void addPlanCommand(CLI::App& app, int* exit_code) {
   addNumber(cmd, "--rrt-resolution", o.rrt.resolution,
             "m of tool travel between checked states in P_RRT", any);
   addNumber(cmd, "--part-scale", o.part_scale, "scale of the parts about their centroid", any);
+  addNumber(cmd, "--min-insertion-up", o.min_insertion_up,
+            "defer a part while it would leave a neighbour's insertion less upward than this", any);
   komo::KomoOptions& k = o.bound.komo;
   addNumber(cmd, "--robot-margin", k.robot_margin, "m robot bodies in transit keep from everything",
             any);

@@ -47,7 +47,8 @@ nlohmann::json toJson(const PlannerOptions& o) {
           {"part_margin", o.bound.komo.part_margin},
           {"contact_tolerance", o.bound.komo.contact_tolerance},
           {"insertion_distance", o.bound.komo.insertion_distance},
-          {"insertion_slices", o.bound.komo.insertion_slices}};
+          {"insertion_slices", o.bound.komo.insertion_slices},
+          {"min_insertion_up", o.min_insertion_up}};
 }
 
 namespace {
@@ -126,6 +127,7 @@ PlannerOptions optionsFromJson(const nlohmann::json& j, const std::string& file)
   read(j, "contact_tolerance", o.bound.komo.contact_tolerance, file);
   read(j, "insertion_distance", o.bound.komo.insertion_distance, file);
   read(j, "insertion_slices", o.bound.komo.insertion_slices, file);
+  read(j, "min_insertion_up", o.min_insertion_up, file);
   try {
     validate(o);
   } catch (const InputError& e) {
@@ -140,7 +142,7 @@ void validate(const PlannerOptions& o) {
   };
   // Upper bounds keep a run's memory and time finite (n_t = 100000 took 1.7 GB in 10 s); each
   // is far above what the planner needs (the defaults are 1, 200000, 4, 6, 2000, 10000, 64,
-  // 20, 4 s and 8). The margins and tolerances (defaults 0.1, 0.02, 0.005, 0.1 and 0.001 m,
+  // 20, 4 s and 8). The margins and tolerances (defaults 0.1, 0.02, 0, 0.1 and 0.001 m,
   // insertion 0.15 m in 4 slices) are bounded where they still mean something.
   if (o.n_max < 1 || o.n_max > 8) bad("--n-max", o.n_max, "must be between 1 and 8");
   if (o.max_expansions < 1 || o.max_expansions > 10'000'000)
@@ -153,6 +155,8 @@ void validate(const PlannerOptions& o) {
     bad("--max-candidates", o.max_candidates, "must be between 1 and 100000");
   if (!(o.part_scale >= limits::kMinPartScale && o.part_scale <= 1))
     bad("--part-scale", o.part_scale, "must be in [0.1, 1]");
+  if (!(o.min_insertion_up >= 0 && o.min_insertion_up <= 1))
+    bad("--min-insertion-up", o.min_insertion_up, "must be in [0, 1]");
   if (o.bound.komo.slices_per_phase < 2 || o.bound.komo.slices_per_phase > 500)
     bad("--n-t", o.bound.komo.slices_per_phase, "must be between 2 and 500");
   if (!(o.bound.komo.phase_duration > 0 && o.bound.komo.phase_duration <= 1e4))

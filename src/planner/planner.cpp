@@ -16,6 +16,7 @@
 #include "planner/failure_memory.hpp"
 #include "planner/hierarchy.hpp"
 #include "planner/horizon.hpp"
+#include "planner/insertion_order.hpp"
 #include "planner/plan_records.hpp"
 #include "planner/statistics.hpp"
 #include "site/layout.hpp"
@@ -24,6 +25,14 @@
 namespace baustelle::planner {
 
 namespace {
+
+/// The direction the gripper backs out along after the plan's last placement: that part's
+/// insertion line, zero when it approached freely (or nothing was placed).
+Vec3 releaseDirection(const plan::Plan& plan) {
+  if (plan.placements.empty() || !plan.placements.back().insertion) return Vec3::Zero();
+  const std::array<double, 3>& d = plan.placements.back().insertion->direction;
+  return Vec3(d[0], d[1], d[2]);
+}
 
 /// The outcome of one subgoal attempt at one horizon.
 struct Attempt {
@@ -68,11 +77,12 @@ class Planner {
   }
   const SiteLayout& layout() const { return layout_; }
 
-  void restore(const plan::PlannerState& state, const Eigen::VectorXd& crane,
-               const Eigen::VectorXd& mobile) {
-    failures_.restore(state.failures, design_);
-    last_crane_ = crane;
-    last_mobile_ = mobile;
+  /// Continue after the plan so far: its failure memory and where it left the robots.
+  void restore(const plan::Plan& plan) {
+    failures_.restore(plan.status.planner_state.failures, design_);
+    last_crane_ = plan.trajectory.q[kCrane].back();
+    last_mobile_ = plan.trajectory.q[kMobile].back();
+    last_release_ = releaseDirection(plan);
   }
 
   /// The receding horizon (planner.hpp): subgoals until every part is placed or none can be.
@@ -164,6 +174,7 @@ class Planner {
   std::string whyNot(int p) const {
     if (const auto it = blocked_by_.find(p); it != blocked_by_.end()) return it->second;
     if (const std::string* reason = failures_.reason(p)) return *reason;
+    if (const auto it = deferred_by_.find(p); it != deferred_by_.end()) return it->second;
     bool supported = design_.parts[p].ground;
     for (const int n : design_.neighbours[p]) supported = supported || placed_[n];
     if (!supported) return "not supported: no placed neighbour and not a ground part";
@@ -180,6 +191,9 @@ class Planner {
     // A candidate that places a part after neighbours that close its insertion cone cannot be
     // built as rigid motions: dropped before any bound runs (assembly/insertion.hpp).
     std::erase_if(found.candidates, [&](const Candidate& c) { return blocked(c); });
+    // One that would leave a neighbour to be slid in sideways under it goes after the others:
+    // the neighbour first, when it can be built.
+    for (Candidate& c : found.candidates) c.deferred = closesNeighbour(c);
     komo::Bound* stab = rankBound(hierarchy_);
     for (Candidate& c : found.candidates) {
       if (stab != nullptr) {
@@ -217,6 +231,18 @@ class Planner {
     return false;
   }
 
+  /// Whether c waits for an unplaced neighbour (planner/insertion_order.hpp); the neighbour is
+  /// remembered for the report.
+  bool closesNeighbour(const Candidate& c) {
+    const std::optional<int> q =
+        closedNeighbour(design_, placed_, c.parts, options_.min_insertion_up);
+    if (q && c.parts.size() == 1)
+      deferred_by_[c.parts[0]] = fmt::format(
+          "deferred: placing it would leave {} to be inserted sideways under it or not at all",
+          design_.parts[*q].id);
+    return q.has_value();
+  }
+
   /// Steps 1-3 of planner.hpp for one subgoal at horizon n_h.
   Attempt attempt(int subgoal, int n_h, SubgoalCounts& counts) {
     Attempt a;
@@ -227,6 +253,7 @@ class Planner {
     const std::vector<int> placed = placedList();
     komo::StartState start{last_crane_, last_mobile_};
     start.mobile_released = !placed.empty();
+    start.release_direction = last_release_;
     for (std::size_t c = 0; c < all.size(); ++c) {
       const Candidate& cand = all[c];
       ++a.candidates.evaluated;
@@ -268,6 +295,7 @@ class Planner {
     for (const int p : a.chosen.parts) placed_[p] = 1;
     last_crane_ = writer.plan().trajectory.q[kCrane].back();
     last_mobile_ = writer.plan().trajectory.q[kMobile].back();
+    last_release_ = releaseDirection(writer.plan());
   }
 
   /// The horizon state, the failure memory and the statistics, for the next write.
@@ -291,9 +319,11 @@ class Planner {
   Hierarchy hierarchy_;
   FailureMemory failures_;
   std::vector<char> placed_;
-  std::map<int, std::string> blocked_by_;  ///< parts whose insertion is blocked, and by which
+  std::map<int, std::string> blocked_by_;   ///< parts whose insertion is blocked, and by which
+  std::map<int, std::string> deferred_by_;  ///< parts last deferred for a neighbour, and which
   Eigen::VectorXd last_crane_, last_mobile_;
-  std::mt19937_64 unused_rng_;  ///< P_stab draws nothing
+  Vec3 last_release_ = Vec3::Zero();  ///< StartState::release_direction of the next subgoal
+  std::mt19937_64 unused_rng_;        ///< P_stab draws nothing
 };
 
 void requireSame(bool same, const std::string& file, const std::string& where, const char* what) {
@@ -314,7 +344,7 @@ PlanResult runPlanner(const PlanInput& input, const PlannerOptions& options_in,
   if (!resume) {
     const SiteLayout& l = planner.layout();
     plan::PlanWriter writer(plan::startPlan(std::move(header), l.crane_q_start, l.mobile_q_start));
-    planner.restore({}, l.crane_q_start, l.mobile_q_start);
+    planner.restore(writer.plan());
     return planner.run(writer, out_path, Horizon(options.n_max), progress);
   }
   const plan::Header& h = resume->header;
@@ -326,8 +356,7 @@ PlanResult runPlanner(const PlanInput& input, const PlannerOptions& options_in,
   for (const plan::Placement& p : resume->placements)
     if (input.design->indexOf(p.part) < 0)
       throw InputError(resume_file, "placements", fmt::format("unknown part '{}'", p.part));
-  const plan::Trajectory& t = resume->trajectory;
-  planner.restore(resume->status.planner_state, t.q[kCrane].back(), t.q[kMobile].back());
+  planner.restore(*resume);
   plan::Plan continued = *resume;
   // A plan written before domains were recorded records the one it is continued with.
   if (!continued.header.domain) continued.header.domain = header.domain;

@@ -84,7 +84,7 @@ for v in "${numbers[@]}"; do
   for o in --design-seed --seed --n-max --expansions --min-candidates --epsilon --max-candidates \
     --rrt-iterations --rrt-retry-iterations --retry-restarts --rrt-resolution --part-scale --n-t \
     --phase-duration --max-restarts --robot-margin --placing-margin --gripper-margin \
-    --part-margin --contact-tolerance --insertion-distance --insertion-slices; do
+    --part-margin --contact-tolerance --insertion-distance --insertion-slices --min-insertion-up; do
     hostile -q plan --generate wall --param bricks=1 --param courses=1 --out "$TMP/p.json" \
       --no-progress "$o" "$v"
   done

@@ -94,6 +94,12 @@ TEST(Ranking, PrefixByPsiThenTheRestWaitingPartsLast) {
   rankCandidates(all, 1, 2, 0.5, 6);
   EXPECT_EQ(orders(all), (std::vector<int>{2, 0, 3, 4, 1}));
   EXPECT_TRUE(all[0].in_prefix && all[1].in_prefix && !all[2].in_prefix);
+  // A deferred candidate goes after the other candidates and before the waiting ones.
+  all = withPsi({0, -1, -0.4, -5, -3});
+  all[1].known_failing = true;
+  all[2].deferred = true;
+  rankCandidates(all, 1, 2, 0.5, 6);
+  EXPECT_EQ(orders(all), (std::vector<int>{0, 3, 4, 2, 1}));
   // At n_h > 1 only B' is kept, at most max_candidates of it.
   all = withPsi({0, -1, -0.4, -5, -3});
   rankCandidates(all, 2, 2, 0.5, 2);
@@ -396,6 +402,10 @@ TEST(Options, BoundsKeepARunFiniteAndTypesAreExact) {
             std::string::npos);
   EXPECT_NE(whereOf("insertion_slices", 20).find("--insertion-slices"), std::string::npos);
   EXPECT_NE(whereOf("insertion_slices", 1e10).find("expected an integer"), std::string::npos);
+  EXPECT_NE(whereOf("min_insertion_up", 1.5).find("--min-insertion-up: 1.5: must be in [0, 1]"),
+            std::string::npos);
+  EXPECT_NE(whereOf("min_insertion_up", true).find("expected a number, got boolean"),
+            std::string::npos);
   EXPECT_EQ(whereOf("placing_margin", 0), "accepted");
   EXPECT_EQ(whereOf("insertion_distance", 0), "accepted");
 }

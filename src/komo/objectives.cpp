@@ -256,15 +256,7 @@ ObjectiveRange KomoModel::addApproachRetreat(const PartSchedule& p) {
   if (e_ho - 2 > prev_ho)
     approach("approach", e_ho - 2, p.mobile_grasp, p.crane_grasp, Pose::Identity());
   approach("retreat", e_ho + 1, p.crane_grasp, p.mobile_grasp, Pose::Identity());
-  if (insertsAlongLine(p) && e_pl + 1 <= S) {
-    // Inserted along a line: the gripper leaves back out along it, the way it came in.
-    Pose X = scene_.X_WP_target[p.part];
-    X.translation() += options_.approach_distance * scene_.insertion[p.part].cone.d;
-    addPoseEquality(fmt::format("retreat mobile {} @{}", partId(p.part), e_pl + 1), e_pl + 1,
-                    p.mobile_grasp, -1, X);
-  } else {
-    approach("retreat", e_pl + 1, p.mobile_grasp, -1, scene_.X_WP_target[p.part]);
-  }
+  approach("retreat", e_pl + 1, p.mobile_grasp, -1, scene_.X_WP_target[p.part]);
   return {begin, numObjectives()};
 }
 
@@ -289,8 +281,8 @@ ObjectiveRange KomoModel::addInsertion(const PartSchedule& p) {
 
 // The retreat from the part the previous subgoal placed: at slice 1 the gripper, shifted
 // forward along its approach axis, is where it was at the start (a straight pull-back), or it
-// is approach_distance out along the part's insertion line (StartState::release_direction). -1
-// when the start released nothing.
+// is approach_distance out along the part's insertion line (retreatsAlongLine). -1 when the
+// start released nothing.
 int KomoModel::addStartRetreat() {
   if (!start_.mobile_released || numSlices() - 1 < 1) return -1;
   const RobotInstance& mobile = scene_.robots[kMobile];
@@ -302,8 +294,9 @@ int KomoModel::addStartRetreat() {
   o.slice = 1;
   o.lhs.tool_robot = kMobile;
   o.rhs.X_W = data.X_WL[mobile.tool_frame];
-  // Back out along the released part's insertion line when it had one, else along the tool.
-  if (start_.release_direction.squaredNorm() > 0)
+  // Back out along the released part's insertion line when it had one and that takes the
+  // gripper off the part's face (not into it), else along the tool.
+  if (retreatsAlongLine(scene_, start_))
     o.rhs.X_W.translation() += options_.approach_distance * start_.release_direction;
   else
     o.lhs.offset_H = options_.approach_distance * mobile.approach_H;

@@ -174,6 +174,16 @@ Scene makeScene(const Design& design, const RobotModel& crane, const RobotModel&
   return s;
 }
 
+bool retreatsAlongLine(const Scene& scene, const StartState& start) {
+  if (!start.mobile_released || start.release_direction.squaredNorm() == 0) return false;
+  const RobotInstance& mobile = scene.robots[kMobile];
+  RobotData data(scene.model(kMobile));
+  data.X_WB = mobile.X_WB;
+  forwardKinematics(scene.model(kMobile), data, start.q_mobile);
+  const Vec3 back_W = -(data.X_WL[mobile.tool_frame].linear() * mobile.approach_H);
+  return start.release_direction.dot(back_W) >= 0;
+}
+
 StartState siteStartState(const SiteLayout& layout) {
   return StartState{layout.crane_q_start, layout.mobile_q_start};
 }

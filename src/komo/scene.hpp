@@ -134,6 +134,12 @@ struct StartState {
   const Eigen::VectorXd& q(int robot) const { return robot == kCrane ? q_crane : q_mobile; }
 };
 
+/// Whether the retreat from the part the start released goes out along its insertion line
+/// (StartState::release_direction): when it has one and moving the gripper along it takes the
+/// gripper off the part (it does not point against the tool's backing-off direction). Else the
+/// gripper backs off along its approach axis.
+bool retreatsAlongLine(const Scene& scene, const StartState& start);
+
 /// The site layout's start configurations.
 StartState siteStartState(const SiteLayout& layout);
 

@@ -90,6 +90,7 @@ class Checker {
       for (int t = sol_.kind == ProblemKind::kPose ? 0 : 1; t < S; ++t) sample(t, 0.0);
     }
     checkSwitches();
+    checkInsertions();
     return report_;
   }
 
@@ -356,6 +357,40 @@ class Checker {
         zeroVelocity(kMobile, p.handover, "handover " + id);
         zeroVelocity(kMobile, p.place, "place " + id);
       }
+    }
+  }
+
+  // The insertions (P_full): from the line's first slice to the place, the held part stays on
+  // the line (within position_tolerance across it and off its ends) with its target's
+  // orientation (angle_tolerance), also between slices, joints interpolated linearly as the
+  // verifier does.
+  void checkInsertions() {
+    constexpr int kSteps = 32;  // per slice interval: the line's slices are centimetres apart
+    for (const Solution::Insertion& ins : sol_.insertions) {
+      const PartTrack* p = nullptr;
+      for (const PartTrack& t : tracks_)
+        if (t.part == ins.part) p = &t;
+      if (p == nullptr || p->mobile < 0 || p->place < 0) continue;
+      const Solution::Grasp& g = sol_.grasps[p->mobile];
+      const Pose& X_target = scene_.X_WP_target[ins.part];
+      double worst = 0, worst_t = 0;
+      for (int t = ins.begin; t < p->place; ++t)
+        for (int j = 0; j < kSteps; ++j) {
+          const double u = static_cast<double>(j) / kSteps;
+          forward(g.robot, (1 - u) * sol_.q[g.robot][t] + u * sol_.q[g.robot][t + 1]);
+          const Pose X = toolPose(g.robot) * g.X_HP;
+          const Vec3 off = X.translation() - X_target.translation();
+          const double along = off.dot(ins.d_W);
+          const double out =
+              std::max({(off - along * ins.d_W).norm(), -along, along - ins.distance});
+          const double turn = rotationAngle(X.linear(), X_target.linear());
+          const double v = std::max(out / o_.position_tolerance, turn / o_.angle_tolerance);
+          if (v > worst)
+            worst = v, worst_t = sol_.times[t] + u * (sol_.times[t + 1] - sol_.times[t]);
+        }
+      if (worst > 1)
+        fail(fmt::format("insertion {}: off its line at t = {:.3f} s ({:.2f} x the tolerance)",
+                         scene_.design->parts[ins.part].id, worst_t, worst));
     }
   }
 

@@ -4,10 +4,12 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "design/generate.hpp"
 #include "komo/bounds.hpp"
+#include "komo/recheck.hpp"
 #include "robot/kinematics.hpp"
 #include "robot/urdf.hpp"
 
@@ -65,6 +67,16 @@ TEST(Insertion, ABrickIntoTheSlotBetweenTwoNeighboursAtTrueSize) {
     EXPECT_GE(along, -1e-3) << "slice " << t;
     EXPECT_LE(along, line.distance + 1e-3) << "slice " << t;
   }
+  // The re-check follows the line between slices: the arm turned off it at one slice fails it.
+  Solution off = full.solution;
+  off.q[kMobile][line.begin + 1][off.q[kMobile][line.begin + 1].size() - 1] += 0.01;
+  RecheckOptions all = recheckOptions(options);
+  all.max_messages = 1 << 20;  // it collides too; the insertion is listed after the collisions
+  const RecheckReport bad = recheckSolution(scene, off, all);
+  ASSERT_FALSE(bad.ok);
+  EXPECT_TRUE(std::any_of(bad.violations.begin(), bad.violations.end(), [](const std::string& v) {
+    return v.rfind("insertion P001", 0) == 0;
+  })) << bad.summary();
 }
 
 }  // namespace

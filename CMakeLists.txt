@@ -12,6 +12,9 @@ option(BAUSTELLE_BUILD_TESTS "Build the unit tests" ON)
 option(BAUSTELLE_BUILD_BENCH "Build the benchmarks" ON)
 option(BAUSTELLE_BUILD_CLI "Build the baustelle CLI and its end-to-end tests" ON)
 option(BAUSTELLE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(BAUSTELLE_UNITY_BUILD "Compile each target's sources in batches (CMake unity build)" ON)
+set(BAUSTELLE_UNITY_BATCH_SIZE 8 CACHE STRING "Sources per unity batch")
+set(BAUSTELLE_TEST_FLAGS "" CACHE STRING "Extra compile options of the unit tests' own sources")
 
 add_compile_options(-Wall -Wextra)
 if(BAUSTELLE_WERROR)
@@ -20,6 +23,30 @@ endif()
 if(BAUSTELLE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+endif()
+
+# ccache, when it is installed, for rebuilds (nothing needs it; BAUSTELLE_CCACHE=OFF or the
+# environment's CCACHE_DISABLE=1 turns it off). A launcher given on the command line wins. The
+# sloppiness settings are the ones ccache's manual asks for with precompiled headers.
+option(BAUSTELLE_CCACHE "Compile through ccache when it is installed" ON)
+if(BAUSTELLE_CCACHE AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  find_program(BAUSTELLE_CCACHE_PROGRAM ccache)
+  if(BAUSTELLE_CCACHE_PROGRAM)
+    set(CMAKE_CXX_COMPILER_LAUNCHER
+        ${CMAKE_COMMAND} -E env
+        CCACHE_SLOPPINESS=pch_defines,time_macros,include_file_mtime,include_file_ctime
+        ${BAUSTELLE_CCACHE_PROGRAM})
+  endif()
+endif()
+
+# Unity builds: the templates of Eigen, nlohmann-json, fmt and GoogleTest that every source of a
+# target instantiates are compiled and optimised once per batch instead of once per source.
+if(BAUSTELLE_UNITY_BUILD)
+  set(CMAKE_UNITY_BUILD ON)
+  set(CMAKE_UNITY_BUILD_BATCH_SIZE ${BAUSTELLE_UNITY_BATCH_SIZE})
+  # A type from a source's anonymous namespace in a class of that source is fine; in a batch the
+  # source counts as an included file, for which GCC warns.
+  add_compile_options(-Wno-subobject-linkage)
 endif()
 
 include(cmake/Dependencies.cmake)

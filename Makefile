@@ -26,6 +26,7 @@ demo: build
 	@bash scripts/demo.sh $(BIN) $(OUT)
 
 bench: build
+	@cmake --build build -j $(JOBS) --target benchmarks
 	@bash scripts/bench.sh build/bin $(OUT)/bench
 
 format:

@@ -2,4 +2,4 @@
 if(NOT TARGET PkgConfig::IPOPT)
   message(FATAL_ERROR "optim: Ipopt not found via pkg-config (install coinor-libipopt-dev)")
 endif()
-baustelle_module(optim DEPS Eigen3::Eigen fmt::fmt PkgConfig::IPOPT)
+baustelle_module(optim DEPS Eigen3::Eigen fmt::fmt PkgConfig::IPOPT TEST_COST 3)

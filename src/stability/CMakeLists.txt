@@ -3,5 +3,6 @@
 baustelle_module(stability
                  DEPS baustelle::design PkgConfig::CLP Eigen3::Eigen fmt::fmt Threads::Threads
                       nlohmann_json::nlohmann_json
-                 TEST_DEPS glpk)
+                 TEST_DEPS glpk
+                 TEST_COST 4)
 

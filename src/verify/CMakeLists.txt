@@ -4,4 +4,5 @@
 baustelle_module(verify
                  DEPS baustelle::core baustelle::stability baustelle::collision baustelle::robot baustelle::design
                       baustelle::geometry nlohmann_json::nlohmann_json fmt::fmt
-                 TEST_DEPS baustelle::komo baustelle::site)
+                 TEST_DEPS baustelle::komo baustelle::site
+                 TEST_COST 25)

@@ -18,6 +18,7 @@
 #include "core/error.hpp"
 #include "design/finalize.hpp"
 #include "design/generate.hpp"
+#include "design/test/box_polytope.hpp"
 
 namespace baustelle {
 namespace {
@@ -25,16 +26,7 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-// Axis-aligned box [lo, hi], faces counter-clockwise from outside.
-ConvexPolytope boxPolytope(const Vec3& lo, const Vec3& hi) {
-  ConvexPolytope box;
-  for (int i = 0; i < 8; ++i) {
-    box.vertices.emplace_back(i & 1 ? hi.x() : lo.x(), i & 2 ? hi.y() : lo.y(),
-                              i & 4 ? hi.z() : lo.z());
-  }
-  box.faces = {{0, 2, 3, 1}, {4, 5, 7, 6}, {0, 1, 5, 4}, {2, 6, 7, 3}, {0, 4, 6, 2}, {1, 3, 7, 5}};
-  return box;
-}
+using test::boxPolytope;
 
 class TempDir {
  public:
@@ -122,7 +114,7 @@ void expectIdentical(const Design& a, const Design& b) {
 }
 
 // The interfaces between parts a and b.
-std::vector<Interface> between(const Design& d, int a, int b) {
+std::vector<Interface> interfacesBetween(const Design& d, int a, int b) {
   std::vector<Interface> out;
   for (const Interface& c : d.interfaces) {
     if (c.a == a && c.b == b) out.push_back(c);
@@ -145,11 +137,11 @@ void expectStackedBoxes(const Design& d, const std::string& bottom, const std::s
   EXPECT_EQ(d.groundParts(), std::vector<int>{b});
   EXPECT_EQ(d.neighbours[b], std::vector<int>{t});
   EXPECT_EQ(d.neighbours[t], std::vector<int>{b});
-  const auto contact = between(d, std::min(b, t), std::max(b, t));
+  const auto contact = interfacesBetween(d, std::min(b, t), std::max(b, t));
   ASSERT_EQ(contact.size(), 1u);
   EXPECT_NEAR(contact[0].area, kOverlap, 1e-12);
   EXPECT_NEAR(std::abs(contact[0].normal_W.z()), 1.0, 1e-12);
-  const auto ground = between(d, b, Interface::kGround);
+  const auto ground = interfacesBetween(d, b, Interface::kGround);
   ASSERT_EQ(ground.size(), 1u);
   EXPECT_NEAR(ground[0].area, 1.0, 1e-12);
   // World geometry where the file put it.

@@ -13,15 +13,12 @@
 #include "logic/construction.hpp"
 #include "logic/pddl_parser.hpp"
 #include "logic/search.hpp"
+#include "logic/test/construction_domain.hpp"
 
 namespace baustelle::logic {
 namespace {
 
-const Domain& constructionDomain() {
-  static const Domain d =
-      parseDomainFile(fmt::format("{}/{}", BAUSTELLE_SOURCE_DIR, kConstructionDomainPath));
-  return d;
-}
+using test::constructionDomain;
 
 // p0 (ground) - p1 - p2.
 ConstructionSpec threeParts() {

@@ -9,15 +9,12 @@
 
 #include "logic/construction.hpp"
 #include "logic/pddl_parser.hpp"
+#include "logic/test/construction_domain.hpp"
 
 namespace baustelle::logic {
 namespace {
 
-const Domain& constructionDomain() {
-  static const Domain d =
-      parseDomainFile(fmt::format("{}/{}", BAUSTELLE_SOURCE_DIR, kConstructionDomainPath));
-  return d;
-}
+using test::constructionDomain;
 
 struct Instance {
   ConstructionSpec spec;

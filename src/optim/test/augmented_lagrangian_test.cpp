@@ -22,11 +22,7 @@
 namespace baustelle {
 namespace {
 
-NlpStart startAt(const Eigen::VectorXd& x) {
-  NlpStart s;
-  s.x = x;
-  return s;
-}
+using test::startAt;
 
 /// Wraps a problem and records whether every evaluated x was inside the bounds.
 class BoundsWatcher final : public NlpProblem {

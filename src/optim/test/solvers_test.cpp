@@ -13,11 +13,7 @@
 namespace baustelle {
 namespace {
 
-NlpStart startAt(const Eigen::VectorXd& x) {
-  NlpStart s;
-  s.x = x;
-  return s;
-}
+using test::startAt;
 
 struct Both {
   NlpResult ours, ipopt;

@@ -10,6 +10,13 @@
 
 namespace baustelle::test {
 
+/// The start of a solve at x (no multipliers).
+inline NlpStart startAt(const Eigen::VectorXd& x) {
+  NlpStart s;
+  s.x = x;
+  return s;
+}
+
 /// HS 71: min x1 x4 (x1 + x2 + x3) + x3  s.t.  x1 x2 x3 x4 >= 25, sum x^2 = 40, 1 <= x <= 5.
 /// The objective is positive on the box, so it is the square of r = sqrt(f).
 /// Optimum f* = 17.0140173 at (1, 4.7429994, 3.8211503, 1.3794082).

@@ -9,15 +9,12 @@
 
 #include "core/error.hpp"
 #include "design/generate.hpp"
+#include "report/test/text_count.hpp"
 
 namespace baustelle {
 namespace {
 
-int count(const std::string& text, const std::string& what) {
-  int n = 0;
-  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
-  return n;
-}
+using test::count;
 
 /// The text of the group <g id="id"> ... up to its closing tag (groups are not nested inside).
 std::string group(const std::string& svg, const std::string& id) {

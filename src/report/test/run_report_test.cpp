@@ -12,17 +12,14 @@
 #include "core/error.hpp"
 #include "design/generate.hpp"
 #include "report/svg_chart.hpp"
+#include "report/test/text_count.hpp"
 
 namespace baustelle {
 namespace {
 
 using nlohmann::json;
 
-int count(const std::string& text, const std::string& what) {
-  int n = 0;
-  for (size_t at = text.find(what); at != std::string::npos; at = text.find(what, at + 1)) ++n;
-  return n;
-}
+using test::count;
 
 /// Well-formed XML in the subset our SVGs use: every element closed in order, attribute values
 /// quoted, no stray '<' or '&'. Returns "" or the first problem.

@@ -14,6 +14,7 @@
 #include "robot/data.hpp"
 #include "robot/jacobian.hpp"
 #include "robot/kinematics.hpp"
+#include "robot/test/robot_path.hpp"
 #include "robot/urdf.hpp"
 
 // Counts heap allocations through operator new (std containers) so the hot paths can be shown
@@ -37,9 +38,7 @@ void operator delete(void* p, std::size_t) noexcept { std::free(p); }
 namespace baustelle {
 namespace {
 
-std::string robotPath(const std::string& name) {
-  return fmt::format("{}/data/robots/{}.urdf", BAUSTELLE_SOURCE_DIR, name);
-}
+using test::robotPath;
 
 Eigen::VectorXd randomConfiguration(const RobotModel& model, std::mt19937_64& rng) {
   Eigen::VectorXd q(model.nq);

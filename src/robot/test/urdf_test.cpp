@@ -9,14 +9,13 @@
 #include <gtest/gtest.h>
 
 #include "core/error.hpp"
+#include "robot/test/robot_path.hpp"
 #include "robot/urdf.hpp"
 
 namespace baustelle {
 namespace {
 
-std::string robotPath(const std::string& name) {
-  return fmt::format("{}/data/robots/{}.urdf", BAUSTELLE_SOURCE_DIR, name);
-}
+using test::robotPath;
 
 TEST(Urdf, ShippedCrane) {
   const RobotModel crane = loadUrdf(robotPath("crane"));

@@ -6,6 +6,9 @@
 //     by Ipopt as a time ratio ours / Ipopt with both solvers' success. Prints a table and sets
 //     the numbers as counters. One iteration (it is a survey, not a micro benchmark).
 //   - BM_PoseBound / BM_SequenceBound / BM_FullBound: one mid-height part, repeated.
+//   - BM_PoseEvaluate / BM_SequenceEvaluate / BM_FullEvaluate: one evaluate() of the same part's
+//     NLP at its initialisation (kinematics, every feature and its Jacobian), the solvers' inner
+//     loop without the linear algebra.
 //   - BM_PavilionParts: the parts named in BAUSTELLE_BENCH_PARTS (ids, comma-separated), each
 //     with P_pose, P_seq and P_full and their reasons and worst violations (a diagnosis aid;
 //     skipped when the variable is unset).
@@ -77,18 +80,18 @@ void BM_PavilionTable(benchmark::State& state) {
       const StartState start = siteStartState(w.layout);
       BoundOptions options;
       std::mt19937_64 rng(1);
-      const auto record = [](Row& row, const BoundResult& r) {
+      const auto record = [](Row& row, const BoundVerdict& r) {
         ++row.n;
         row.ok += r.feasible;
         row.ok_first += r.feasible && r.restarts == 0;
         row.restarts += r.restarts;
         row.time.push_back(r.seconds);
       };
-      const BoundResult p = solvePose(scene, skeleton, start, options, rng);
-      const BoundResult s = solveSequence(scene, skeleton, start, options, rng);
+      const BoundVerdict p = solvePose(scene, skeleton, start, options, rng);
+      const BoundVerdict s = solveSequence(scene, skeleton, start, options, rng);
       record(pose, p);
       record(seq, s);
-      BoundResult f;
+      BoundVerdict f;
       if (s.feasible) {
         f = solveFull(scene, skeleton, start, options, rng, &s);
         record(full, f);
@@ -181,14 +184,14 @@ void BM_PavilionParts(benchmark::State& state) {
       const StartState start = siteStartState(w.layout);
       const BoundOptions options;
       std::mt19937_64 rng(1);
-      const BoundResult p = solvePose(scene, skeleton, start, options, rng);
-      const BoundResult s = solveSequence(scene, skeleton, start, options, rng);
-      const BoundResult f = solveFull(scene, skeleton, start, options, rng, &s);
+      const BoundVerdict p = solvePose(scene, skeleton, start, options, rng);
+      const BoundVerdict s = solveSequence(scene, skeleton, start, options, rng);
+      const BoundVerdict f = solveFull(scene, skeleton, start, options, rng, &s);
       std::printf("%s (z %.2f, %zu neighbours below placed)\n", id.c_str(),
                   w.design.parts[part].X_WP.translation().z(),
                   neighboursBelow(w.design, part).size());
-      for (const BoundResult* r : {&p, &s, &f})
-        std::printf("  %-4s %d %.4f s rst %d viol %.3g  %s\n", problemName(r->kind), r->feasible,
+      for (const BoundVerdict* r : {&p, &s, &f})
+        std::printf("  %-4s %d %.4f s rst %d viol %.3g  %s\n", boundName(r->kind), r->feasible,
                     r->seconds, r->restarts, r->violation, r->reason.c_str());
     }
   }
@@ -213,7 +216,7 @@ void BM_PavilionAllParts(benchmark::State& state) {
       const StartState start = siteStartState(w.layout);
       const BoundOptions options;
       std::mt19937_64 rng(1);
-      const BoundResult s = solveSequence(scene, skeleton, start, options, rng);
+      const BoundVerdict s = solveSequence(scene, skeleton, start, options, rng);
       seq_time.push_back(s.seconds);
       seq_ok += s.feasible;
       seq_first += s.feasible && s.restarts == 0;
@@ -225,7 +228,7 @@ void BM_PavilionAllParts(benchmark::State& state) {
         std::fflush(stdout);
         continue;
       }
-      const BoundResult f = solveFull(scene, skeleton, start, options, rng, &s);
+      const BoundVerdict f = solveFull(scene, skeleton, start, options, rng, &s);
       full_time.push_back(f.seconds);
       full_ok += f.feasible;
       if (!f.feasible) {
@@ -260,13 +263,14 @@ void BM_Bound(benchmark::State& state) {
   const StartState start = siteStartState(w.layout);
   const BoundOptions options;
   std::mt19937_64 rng(1);
-  const BoundResult seq = solveSequence(scene, skeleton, start, options, rng);
+  const BoundVerdict seq = solveSequence(scene, skeleton, start, options, rng);
   int feasible = 0;
   for (auto _ : state) {
     std::mt19937_64 r(1);
-    const BoundResult res = kKind == ProblemKind::kFull
-                                ? solveFull(scene, skeleton, start, options, r, &seq)
-                                : solveBound(kKind, scene, skeleton, start, options, r);
+    const BoundVerdict res =
+        kKind == ProblemKind::kFull   ? solveFull(scene, skeleton, start, options, r, &seq)
+        : kKind == ProblemKind::kPose ? solvePose(scene, skeleton, start, options, r)
+                                      : solveSequence(scene, skeleton, start, options, r);
     feasible += res.feasible;
     benchmark::DoNotOptimize(res.cost);
   }
@@ -277,5 +281,34 @@ BENCHMARK(BM_Bound<ProblemKind::kSequence>)
     ->Name("BM_SequenceBound")
     ->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_Bound<ProblemKind::kFull>)->Name("BM_FullBound")->Unit(benchmark::kMillisecond);
+
+template <ProblemKind kKind>
+void BM_Evaluate(benchmark::State& state) {
+  const World& w = pavilion();
+  const int part = w.design.indexOf("P201");
+  const Scene scene = sceneFor(part);
+  const Skeleton skeleton = sequentialSkeleton({part});
+  const StartState start = siteStartState(w.layout);
+  const KomoOptions options;
+  KomoProblem seq(scene, skeleton, start, ProblemKind::kSequence, options);
+  const Eigen::VectorXd x_seq = initialiseSequence(seq);
+  KomoProblem problem(scene, skeleton, start, kKind, options);
+  const Eigen::VectorXd x = kKind == ProblemKind::kPose ? initialisePose(problem)
+                            : kKind == ProblemKind::kSequence
+                                ? initialiseSequence(problem)
+                                : initialiseFull(problem, extractSolution(seq, x_seq));
+  NlpEvaluation e;
+  e.resize(problem.structure());
+  for (auto _ : state) {
+    problem.evaluate(x, e);
+    benchmark::DoNotOptimize(e.inequalities.data());
+  }
+  state.counters["objectives"] = problem.numObjectives();
+}
+BENCHMARK(BM_Evaluate<ProblemKind::kPose>)->Name("BM_PoseEvaluate")->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Evaluate<ProblemKind::kSequence>)
+    ->Name("BM_SequenceEvaluate")
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Evaluate<ProblemKind::kFull>)->Name("BM_FullEvaluate")->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -16,7 +16,10 @@
 #include "design/io.hpp"
 #include "logic/construction.hpp"
 #include "logic/pddl_parser.hpp"
+#include "plan/plan_design.hpp"
+#include "plan/plan_io.hpp"
 #include "planner/planner.hpp"
+#include "planner/statistics.hpp"
 #include "robot/urdf.hpp"
 
 namespace baustelle::cli {
@@ -27,7 +30,7 @@ namespace {
 /// default pavilion.
 Design chooseDesign(const std::string& file, const std::string& generator,
                     const std::vector<std::string>& params, std::uint64_t design_seed,
-                    const nlohmann::json* resume, const std::string& resume_file,
+                    const plan::Plan* resume, const std::string& resume_file,
                     std::string& design_file) {
   if (!file.empty()) {
     design_file = file;
@@ -36,19 +39,8 @@ Design chooseDesign(const std::string& file, const std::string& generator,
   if (!generator.empty())
     return generateDesign(generator, parseParams(generator, params), design_seed);
   if (resume) {
-    const nlohmann::json& d = resume->at("design");
-    if (d.contains("file") && d["file"].is_string()) {
-      design_file = d["file"].get<std::string>();
-      return loadDesign(design_file);
-    }
-    if (d.contains("origin") && d["origin"].is_object()) {
-      const nlohmann::json& o = d["origin"];
-      GeneratorParams p;
-      for (const auto& [k, v] : o.at("params").items()) p[k] = v.get<double>();
-      return generateDesign(o.at("generator").get<std::string>(), p,
-                            o.at("seed").get<std::uint64_t>());
-    }
-    throw InputError(resume_file, "design", "names neither a file nor a generator; pass --design");
+    if (resume->header.design.file) design_file = *resume->header.design.file;
+    return plan::loadPlanDesign(resume->header, resume_file, "", false);
   }
   return generateDesign("buga", {}, 1);
 }
@@ -148,6 +140,26 @@ void addPlanCommand(CLI::App& app, int* exit_code) {
       ->capture_default_str();
   cmd->add_option("--part-scale", a->options.part_scale, "scale of the parts about their centroid")
       ->capture_default_str();
+  komo::KomoOptions& k = a->options.bound.komo;
+  cmd->add_option("--robot-margin", k.robot_margin, "m robot bodies in transit keep from everything")
+      ->capture_default_str();
+  cmd->add_option("--placing-margin", k.placing_margin,
+                  "m the mobile robot's bodies keep from the structure where it places a part")
+      ->capture_default_str();
+  cmd->add_option("--gripper-margin", k.gripper_margin,
+                  "m the mobile robot's gripper keeps from the other parts where it places one")
+      ->capture_default_str();
+  cmd->add_option("--part-margin", k.part_margin, "m held parts in transit keep from everything")
+      ->capture_default_str();
+  cmd->add_option("--contact-tolerance", k.contact_tolerance,
+                  "m of penetration allowed between a part and its interface partners")
+      ->capture_default_str();
+  cmd->add_option("--insertion-distance", k.insertion_distance,
+                  "m of straight insertion along the part's insertion direction (0: none)")
+      ->capture_default_str();
+  cmd->add_option("--insertion-slices", k.insertion_slices,
+                  "P_full slices of the place phase on the insertion line")
+      ->capture_default_str();
   cmd->add_option("--n-t", a->options.bound.komo.slices_per_phase, "P_full slices per phase")
       ->capture_default_str();
   cmd->add_option("--phase-duration", a->options.bound.komo.phase_duration,
@@ -170,8 +182,8 @@ void addPlanCommand(CLI::App& app, int* exit_code) {
       if (a->out.empty() && a->resume.empty())
         throw InputError("--out", "", "required (or --resume PLAN to continue that file)");
       const std::string out = a->out.empty() ? a->resume : a->out;
-      std::unique_ptr<nlohmann::json> resume;
-      if (!a->resume.empty()) resume = std::make_unique<nlohmann::json>(readJsonFile(a->resume));
+      std::unique_ptr<plan::Plan> resume;
+      if (!a->resume.empty()) resume = std::make_unique<plan::Plan>(plan::readPlanFile(a->resume));
 
       const std::optional<PsiKind> psi = parsePsiKind(a->psi);
       if (!psi)
@@ -213,7 +225,7 @@ void addPlanCommand(CLI::App& app, int* exit_code) {
       }
       if (!r.complete) {
         std::fprintf(stderr, "error: %zu parts could not be placed:\n", r.unplaced.size());
-        for (const planner::Unplaced& u : r.unplaced)
+        for (const plan::Unplaced& u : r.unplaced)
           std::fprintf(stderr, "  %s: %s\n", u.part.c_str(), u.reason.c_str());
         return kNo;
       }

@@ -14,7 +14,6 @@ option(BAUSTELLE_BUILD_CLI "Build the baustelle CLI and its end-to-end tests" ON
 option(BAUSTELLE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(BAUSTELLE_UNITY_BUILD "Compile each target's sources in batches (CMake unity build)" ON)
 set(BAUSTELLE_UNITY_BATCH_SIZE 8 CACHE STRING "Sources per unity batch")
-set(BAUSTELLE_TEST_FLAGS "" CACHE STRING "Extra compile options of the unit tests' own sources")
 
 add_compile_options(-Wall -Wextra)
 if(BAUSTELLE_WERROR)
@@ -55,7 +54,6 @@ include(cmake/BaustelleModule.cmake)
 
 if(BAUSTELLE_BUILD_TESTS)
   enable_testing()
-  include(GoogleTest)
 endif()
 
 # Modules in dependency order (STYLE.md): each depends only on those before it and declares

@@ -26,7 +26,6 @@ function(baustelle_module name)
       target_link_libraries(${name}_test PRIVATE baustelle::${name} ${ARG_TEST_DEPS} GTest::gtest GTest::gtest_main)
       target_compile_definitions(${name}_test PRIVATE BAUSTELLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
       baustelle_use_pch(${name}_test TEST)
-      target_compile_options(${name}_test PRIVATE ${BAUSTELLE_TEST_FLAGS})
       if(NOT ARG_TEST_SHARDS)
         set(ARG_TEST_SHARDS 1)
       endif()
@@ -40,10 +39,12 @@ endfunction()
 
 # baustelle_add_gtest(TARGET [SHARDS n] [COST seconds]): registers the GoogleTest executable
 # TARGET with ctest as one test (label "unit"), or as n tests TARGET/1of<n> .. TARGET/<n>of<n>
-# that each run every n-th test case (GoogleTest's GTEST_TOTAL_SHARDS/GTEST_SHARD_INDEX). Each
-# process builds the shared fixtures (the default pavilion, the verifier's plan) once; a test
-# case per process built them once per test case. --gtest_brief prints only the failures (ctest
-# shows the output of failed tests), with their assertions and the summary line.
+# that each run every n-th test case (GoogleTest's GTEST_TOTAL_SHARDS/GTEST_SHARD_INDEX). One
+# process per executable builds each shared fixture (the default pavilion, the verifier's plan)
+# once; one process per test case (gtest_discover_tests) built them once per test case. Every
+# test case of the executable runs, none is listed in CMake. ctest prints the output of a failed
+# test: GoogleTest's [ RUN ] / [  FAILED  ] lines name the failing case, and the last [ RUN ]
+# line names the one that crashed or hung. `TARGET --gtest_filter=Suite.Case` runs one case.
 # ctest starts the costliest first (COST, then the times it measured in earlier runs), so that the
 # long executables do not end up alone on one core at the end.
 function(baustelle_add_gtest target)
@@ -64,8 +65,7 @@ function(baustelle_add_gtest target)
       set(test_name ${target}/${shard}of${ARG_SHARDS})
       set(env "GTEST_TOTAL_SHARDS=${ARG_SHARDS};GTEST_SHARD_INDEX=${index}")
     endif()
-    add_test(NAME ${test_name} COMMAND ${target} --gtest_brief=1
-             WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+    add_test(NAME ${test_name} COMMAND ${target} WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
     math(EXPR cost "${ARG_COST} / ${ARG_SHARDS} + 1")
     set_tests_properties(${test_name} PROPERTIES LABELS unit COST ${cost} TIMEOUT 1500)
     if(env)

@@ -141,7 +141,8 @@ void addPlanCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--part-scale", a->options.part_scale, "scale of the parts about their centroid")
       ->capture_default_str();
   komo::KomoOptions& k = a->options.bound.komo;
-  cmd->add_option("--robot-margin", k.robot_margin, "m robot bodies in transit keep from everything")
+  cmd->add_option("--robot-margin", k.robot_margin,
+                  "m robot bodies in transit keep from everything")
       ->capture_default_str();
   cmd->add_option("--placing-margin", k.placing_margin,
                   "m the mobile robot's bodies keep from the structure where it places a part")

@@ -65,8 +65,8 @@ struct PlannerOptions {
 /// Options as JSON, keys named after the CLI flags ("psi", "n_max", "expansions",
 /// "min_candidates", "epsilon", "max_candidates", "rrt", "part_scale", "n_t", "phase_duration",
 /// "max_restarts", "t_max_pose", "t_max_seq", "t_max_full", "rrt_iterations",
-/// "rrt_retry_iterations", "retry_restarts", "rrt_resolution", "robot_margin", "placing_margin", "gripper_margin",
-/// "part_margin", "contact_tolerance", "insertion_distance", "insertion_slices").
+/// "rrt_retry_iterations", "retry_restarts", "rrt_resolution", "robot_margin", "placing_margin",
+/// "gripper_margin", "part_margin", "contact_tolerance", "insertion_distance", "insertion_slices").
 nlohmann::json toJson(const PlannerOptions& options);
 
 /// The inverse of toJson; missing keys keep their defaults. Throws InputError(file, "options.KEY",

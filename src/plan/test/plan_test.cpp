@@ -207,7 +207,9 @@ TEST(PlanIo, EveryBadFieldIsAnInputErrorAtItsPlace) {
   EXPECT_EQ(errorAt([](json& j) { j["grasps"][1]["t_end"] = -5; }), "/grasps/1/t_end");
   EXPECT_EQ(errorAt([](json& j) { j["placements"][0]["subgoal"] = -1; }), "/placements/0/subgoal");
   EXPECT_EQ(errorAt([](json& j) { j["unplaced"] = {{{"part", 3}}}; }), "/unplaced/0/part");
-  EXPECT_EQ(errorAt([](json& j) { j["placements"][1]["insertion"]["direction"] = {0, 0, 2}; }),
+  EXPECT_EQ(errorAt([](json& j) {
+              j["placements"][1]["insertion"]["direction"] = {0, 0, 2};
+            }),
             "/placements/1/insertion/direction");
   EXPECT_EQ(errorAt([](json& j) { j["placements"][1]["insertion"]["t_begin"] = 99; }),
             "/placements/1/insertion/t_begin");

@@ -125,7 +125,8 @@ inline nlohmann::json makePlan(const Design& design, const std::vector<std::stri
                           {q.w(), q.x(), q.y(), q.z()},
                           static_cast<int>(k)});
     }
-    b.placements.push_back({order[k], t[s.action_slices.back()], static_cast<int>(k), std::nullopt});
+    b.placements.push_back(
+        {order[k], t[s.action_slices.back()], static_cast<int>(k), std::nullopt});
     b.subgoal.index = static_cast<int>(k);
     b.subgoal.parts = {order[k]};
     b.subgoal.skeleton = komo::formatSkeleton(skeleton, design);

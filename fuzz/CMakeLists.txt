@@ -21,6 +21,5 @@ if(BAUSTELLE_BUILD_TESTS)
                                                      GTest::gtest_main)
   target_compile_definitions(fuzz_regression_test
                              PRIVATE BAUSTELLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  gtest_discover_tests(fuzz_regression_test DISCOVERY_MODE PRE_TEST
-                       WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} PROPERTIES LABELS unit)
+  baustelle_add_gtest(fuzz_regression_test)
 endif()

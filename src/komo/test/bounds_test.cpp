@@ -12,6 +12,7 @@
 #include "fixture.hpp"
 #include "komo/initialisation.hpp"
 #include "robot/kinematics.hpp"
+#include "testing/safety_nets.hpp"
 
 namespace baustelle::komo {
 namespace {
@@ -50,7 +51,7 @@ TEST(Bounds, PavilionPartsSequenceAndFullPassTheRecheck) {
     const Scene scene = test::sceneFor(w, {part}, test::neighboursBelow(w.design, part));
     const Skeleton skeleton = sequentialSkeleton({part});
     const StartState start = siteStartState(w.layout);
-    BoundOptions options;
+    const BoundOptions options = testing::wideSafetyNets();
     std::mt19937_64 rng(1);
     const BoundVerdict pose = solvePose(scene, skeleton, start, options, rng);
     EXPECT_TRUE(pose.feasible) << kSpread[k] << ": " << pose.reason;
@@ -161,7 +162,7 @@ TEST(Bounds, UnreachablePlacementIsInfeasibleWithItsReason) {
 TEST(Bounds, FullAfterAPlacementStartsWithTheRetreat) {
   const auto& w = test::pavilion();
   // The first ground part with a ground neighbour whose own P_full succeeds from the site start.
-  BoundOptions options;
+  const BoundOptions options = testing::wideSafetyNets();
   std::mt19937_64 rng(3);
   int first = -1, second = -1;
   BoundVerdict a;

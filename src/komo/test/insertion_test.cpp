@@ -12,6 +12,7 @@
 #include "komo/recheck.hpp"
 #include "robot/kinematics.hpp"
 #include "robot/urdf.hpp"
+#include "testing/safety_nets.hpp"
 
 namespace baustelle::komo {
 namespace {
@@ -39,7 +40,7 @@ TEST(Insertion, ABrickIntoTheSlotBetweenTwoNeighboursAtTrueSize) {
 
   const Skeleton skeleton = sequentialSkeleton(active);
   const StartState start = siteStartState(layout);
-  BoundOptions options;
+  const BoundOptions options = testing::wideSafetyNets();
   std::mt19937_64 rng(1);
   const BoundVerdict seq = solveSequence(scene, skeleton, start, options, rng);
   ASSERT_TRUE(seq.feasible) << seq.reason;

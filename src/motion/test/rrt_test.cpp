@@ -15,6 +15,7 @@
 #include "komo/test/fixture.hpp"
 #include "motion/validity.hpp"
 #include "robot/kinematics.hpp"
+#include "testing/safety_nets.hpp"
 
 namespace baustelle::motion {
 namespace {
@@ -142,11 +143,12 @@ RecheckOptions fineRecheck(const BoundOptions& options) {
   return fine;
 }
 
-// Options small enough for the test binary under ASan.
+// Options small enough for the test binary under ASan; counted, not timed.
 RrtOptions testRrtOptions() {
   RrtOptions rrt;
   rrt.max_iterations = 300;
   rrt.shortcut_attempts = 30;
+  rrt.t_max = testing::kSafetyNet;  // the iteration count decides, also under ASan
   return rrt;
 }
 
@@ -161,7 +163,7 @@ TEST(Rrt, NarrowPassageFullFailsRrtWithSmoothingSucceeds) {
   // The P_seq switch configurations are valid in the walled scene ...
   const RecheckReport seq_check = recheckSolution(c.scene, c.seq.solution);
   ASSERT_TRUE(seq_check.ok) << seq_check.summary();
-  BoundOptions options;
+  const BoundOptions options = testing::wideSafetyNets();
   // ... but P_full's interpolated initialisation runs the held part into wall A ...
   {
     KomoProblem problem(c.scene, c.skeleton, c.start, ProblemKind::kFull, options.komo);

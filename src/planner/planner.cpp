@@ -232,10 +232,15 @@ class Planner {
   bool closesNeighbour(const Candidate& c) {
     const std::optional<int> q =
         closedNeighbour(design_, placed_, c.parts, options_.min_insertion_up);
-    if (q && c.parts.size() == 1)
-      deferred_by_[c.parts[0]] = fmt::format(
-          "deferred: placing it would leave {} to be inserted sideways under it or not at all",
-          design_.parts[*q].id);
+    if (c.parts.size() == 1) {
+      // Only the latest verdict explains the part: a deferral it has outgrown is forgotten.
+      if (q)
+        deferred_by_[c.parts[0]] = fmt::format(
+            "deferred: placing it would leave {} to be inserted sideways under it or not at all",
+            design_.parts[*q].id);
+      else
+        deferred_by_.erase(c.parts[0]);
+    }
     return q.has_value();
   }
 

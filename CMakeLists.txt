@@ -8,7 +8,7 @@ set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 option(BAUSTELLE_WERROR "Treat warnings as errors" ON)
-option(BAUSTELLE_BUILD_TESTS "Build the unit tests" ON)
+option(BAUSTELLE_BUILD_TESTS "Build the unit tests (the asan and debug presets; release: OFF)" ON)
 option(BAUSTELLE_BUILD_BENCH "Build the benchmarks" ON)
 option(BAUSTELLE_BUILD_CLI "Build the baustelle CLI and its end-to-end tests" ON)
 option(BAUSTELLE_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
@@ -20,9 +20,18 @@ add_compile_options(-Wall -Wextra)
 if(BAUSTELLE_WERROR)
   add_compile_options(-Werror)
 endif()
+# The sanitizers. UBSan's alignment and null checks are left out: they instrument every member
+# access and reference binding, which made the largest sources compile almost twice as long
+# (GCC 12, geometry's batch 51.9 s with them, 29.2 s without, ASan alone 28.8 s), while a
+# misaligned access does not fault on x86-64 and a null dereference is ASan's SEGV report anyway.
+# The unit tests' own sources compile at -O0 there (stability_test 37.7 s at -O1, 27.6 s at -O0):
+# their run time is in the libraries, which stay at -O1.
+set(BAUSTELLE_TEST_COMPILE_OPTIONS "")
 if(BAUSTELLE_SANITIZE)
-  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize=alignment,null
+                      -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
+  set(BAUSTELLE_TEST_COMPILE_OPTIONS -O0)
 endif()
 
 # ccache, when it is installed, for rebuilds (nothing needs it; BAUSTELLE_CCACHE=OFF or the
@@ -53,6 +62,9 @@ endif()
 
 if(BAUSTELLE_FUZZ)
   # Coverage for libFuzzer in every library; each harness links the fuzzer's main (fuzz/).
+  if(NOT CMAKE_CXX_COMPILER_ID STREQUAL "Clang")
+    message(FATAL_ERROR "BAUSTELLE_FUZZ needs clang (libFuzzer): configure with the fuzz preset")
+  endif()
   add_compile_options(-fsanitize=fuzzer-no-link,address -fno-omit-frame-pointer)
   add_link_options(-fsanitize=address)
 endif()
@@ -61,7 +73,7 @@ include(cmake/Dependencies.cmake)
 include(cmake/PrecompiledHeaders.cmake)
 include(cmake/BaustelleModule.cmake)
 
-if(BAUSTELLE_BUILD_TESTS)
+if(BAUSTELLE_BUILD_TESTS OR BAUSTELLE_BUILD_CLI)
   enable_testing()
 endif()
 
@@ -83,6 +95,6 @@ add_subdirectory(fuzz)
 if(BAUSTELLE_BUILD_BENCH AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/bench/CMakeLists.txt)
   add_subdirectory(bench)
 endif()
-if(BAUSTELLE_BUILD_TESTS AND BAUSTELLE_BUILD_CLI AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/CMakeLists.txt)
+if(BAUSTELLE_BUILD_CLI AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests/CMakeLists.txt)
   add_subdirectory(tests)
 endif()

@@ -15,8 +15,11 @@ build: deps
 	@cmake --preset release >/dev/null
 	@cmake --build build -j $(JOBS)
 
-test: build
-	@ctest --preset release -j $(JOBS)
+# Every test: the release CLI's end-to-end tests, the unit tests under ASan+UBSan, the fuzz
+# harnesses for TEST_FUZZ_SECONDS each (scripts/test.sh).
+TEST_FUZZ_SECONDS ?= 5
+test: deps
+	@JOBS=$(JOBS) bash scripts/test.sh $(TEST_FUZZ_SECONDS)
 
 asan: deps
 	@cmake --preset asan >/dev/null

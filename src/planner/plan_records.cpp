@@ -101,8 +101,10 @@ plan::SubgoalBlock subgoalBlock(const Design& design, const TeamRecord& team, in
   for (std::size_t k = 0; k < sol.skeleton.size(); ++k) {
     if (sol.skeleton[k].kind != komo::ActionKind::kPlace) continue;
     const int part = sol.skeleton[k].part;
-    plan::Placement& pl =
-        b.placements.emplace_back(design.parts[part].id, at(sol.action_slices[k]), index);
+    plan::Placement& pl = b.placements.emplace_back();
+    pl.part = design.parts[part].id;
+    pl.t = at(sol.action_slices[k]);
+    pl.subgoal = index;
     for (const komo::Solution::Insertion& i : sol.insertions)
       if (i.part == part)
         pl.insertion =

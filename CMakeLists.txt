@@ -24,14 +24,13 @@ endif()
 # access and reference binding, which made the largest sources compile almost twice as long
 # (GCC 12, geometry's batch 51.9 s with them, 29.2 s without, ASan alone 28.8 s), while a
 # misaligned access does not fault on x86-64 and a null dereference is ASan's SEGV report anyway.
-# The unit tests' own sources compile at -O0 there (stability_test 37.7 s at -O1, 27.6 s at -O0):
-# their run time is in the libraries, which stay at -O1.
-set(BAUSTELLE_TEST_COMPILE_OPTIONS "")
+# (Tried and rejected: the unit tests' sources at -O0 saved 100 CPU-s of compiling and cost more
+# than that in running them; clang 14 for this build compiled 16% faster but its fixture plan did
+# not verify, see issue 12's note.)
 if(BAUSTELLE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize=alignment,null
                       -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
-  set(BAUSTELLE_TEST_COMPILE_OPTIONS -O0)
 endif()
 
 # ccache, when it is installed, for rebuilds (nothing needs it; BAUSTELLE_CCACHE=OFF or the

@@ -25,7 +25,6 @@ function(baustelle_module name)
       add_executable(${name}_test ${tests})
       target_link_libraries(${name}_test PRIVATE baustelle::${name} ${ARG_TEST_DEPS} GTest::gtest GTest::gtest_main)
       target_compile_definitions(${name}_test PRIVATE BAUSTELLE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-      target_compile_options(${name}_test PRIVATE ${BAUSTELLE_TEST_COMPILE_OPTIONS})
       baustelle_use_pch(${name}_test TEST)
       # Unset SHARDS/COST get baustelle_add_gtest's defaults.
       baustelle_add_gtest(${name}_test SHARDS "${ARG_TEST_SHARDS}" COST "${ARG_TEST_COST}")

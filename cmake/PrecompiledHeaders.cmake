@@ -17,7 +17,6 @@ if(BAUSTELLE_BUILD_TESTS)
   target_link_libraries(baustelle_test_pch PUBLIC ${BAUSTELLE_PCH_LIBRARIES} GTest::gtest)
   target_precompile_headers(baustelle_test_pch PRIVATE ${BAUSTELLE_PCH_HEADERS}
                                                        <gtest/gtest.h>)
-  target_compile_options(baustelle_test_pch PRIVATE ${BAUSTELLE_TEST_COMPILE_OPTIONS})
 endif()
 
 # baustelle_use_pch(TARGET [TEST]): TARGET compiles against the shared precompiled header. The

@@ -6,6 +6,7 @@
 # (an input taking more than 10 s) stops that harness; its input is in build-fuzz/artifacts/NAME/
 # and the script exits 1 at the end. Put such an input into fuzz/regressions/NAME/ with its fix.
 # Prints one line per harness: executions per second and the coverage reached.
+# Harnesses run FUZZ_JOBS at a time (default: the cores). SECONDS 0 only builds them.
 # Usage: scripts/fuzz.sh [SECONDS [NAME...]]    (make fuzz FUZZ_SECONDS=...)
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -18,12 +19,11 @@ cmake --preset fuzz >/dev/null || exit 2
 targets=()
 for n in "${names[@]}"; do targets+=("fuzz_$n"); done
 cmake --build build-fuzz -j "${JOBS:-$(nproc)}" --target "${targets[@]}" >/dev/null || exit 2
+((seconds > 0)) || exit 0  # 0: only build them
 
-failed=0
-for n in "${names[@]}"; do
-  corpus=build-fuzz/corpus/$n
-  seeds=build-fuzz/seeds/$n
-  artifacts=build-fuzz/artifacts/$n
+# One harness; its summary line goes to build-fuzz/NAME.summary.
+run_one() {
+  local n=$1 corpus=build-fuzz/corpus/$1 seeds=build-fuzz/seeds/$1 artifacts=build-fuzz/artifacts/$1
   rm -rf "$seeds"
   mkdir -p "$corpus" "$seeds" "$artifacts"
   while read -r harness path; do
@@ -46,11 +46,25 @@ for n in "${names[@]}"; do
   cov=$(grep -aoE '(#[0-9]+).*cov: [0-9]+ ft: [0-9]+' "$log" | tail -1 | grep -aoE 'cov: [0-9]+ ft: [0-9]+')
   corpus_size=$(find "$corpus" -type f | wc -l)
   if ((rc != 0)); then
-    failed=1
     echo "fuzz $n: FAILED (exit $rc) after ${execs:-?} runs; input in $artifacts/, log $log:"
     grep -aE "ERROR|SUMMARY|terminate|what\(\)|Test unit written" "$log" | head -5 | sed 's/^/  /'
+    return 1
   else
     echo "fuzz $n: ${seconds} s, ${execs:-?} runs, ${speed:-?} exec/s, ${cov:-cov ?}, corpus $corpus_size"
   fi
+}
+
+# FUZZ_JOBS harnesses at a time (default: the cores), their summaries printed in order.
+parallel=${FUZZ_JOBS:-${JOBS:-$(nproc)}}
+pids=()
+for n in "${names[@]}"; do
+  while (($(jobs -rp | wc -l) >= parallel)); do wait -n; done
+  run_one "$n" >"build-fuzz/$n.summary" 2>&1 &
+  pids+=($!)
+done
+failed=0
+for i in "${!names[@]}"; do
+  wait "${pids[$i]}" || failed=1
+  cat "build-fuzz/${names[$i]}.summary"
 done
 exit $failed

@@ -4,8 +4,9 @@
 #   asan (GCC, ASan+UBSan, build-asan/): the unit tests (label unit);
 #   fuzz (clang, libFuzzer, build-fuzz/): the fuzz harnesses and the six modules they read with.
 # The end-to-end tests run beside the asan build (most of their time is plan_cli.sh on one core,
-# which would leave the other core idle); the unit tests run after it, then each fuzz harness for
-# FUZZ_SECONDS (default 5): the seeds and fuzz/regressions/ replayed, then new inputs. Each step
+# which would leave the other core idle); the unit tests run after it, the fuzz build beside them,
+# then each fuzz harness for FUZZ_SECONDS (default 5): the seeds and fuzz/regressions/ replayed,
+# then new inputs. Each step
 # prints its wall time; the e2e output is printed after the asan step. Exit 1 when any failed.
 # Usage: scripts/test.sh [FUZZ_SECONDS]    (JOBS= the build and ctest parallelism)
 set -uo pipefail
@@ -38,8 +39,21 @@ echo "== end-to-end tests (release, beside the asan build): $((SECONDS - start))
 cat build/e2e-tests.log
 ((e2e_rc == 0)) || failed+=("end-to-end tests")
 if ((asan_built == 0)); then
+  # The fuzz build (clang, six modules) beside the unit tests: their last executables leave a
+  # core idle.
+  start=$SECONDS
+  JOBS=1 bash scripts/fuzz.sh 0 >build/fuzz-build.log 2>&1 &
+  fuzz_build=$!
   step "unit tests (asan)" ctest --preset asan -j "$jobs"
-  step "fuzz (${fuzz_seconds} s per harness)" bash scripts/fuzz.sh "$fuzz_seconds"
+  fuzz_built=0
+  wait "$fuzz_build" || fuzz_built=$?
+  echo "== fuzz build (clang, beside the unit tests): $((SECONDS - start)) s$( ((fuzz_built == 0)) || echo ", FAILED (exit $fuzz_built)")"
+  if ((fuzz_built == 0)); then
+    step "fuzz (${fuzz_seconds} s per harness)" bash scripts/fuzz.sh "$fuzz_seconds"
+  else
+    cat build/fuzz-build.log
+    failed+=("fuzz build")
+  fi
 fi
 if ((${#failed[@]} > 0)); then
   echo "tests failed: $(IFS=,; echo "${failed[*]}")"

@@ -1,17 +1,16 @@
 #!/usr/bin/env bash
 # `baustelle verify` and `baustelle export` on a real plan (komo-made trajectories for two
-# pavilion parts, written by the verify unit tests' fixture): the plan verifies (0) as a partial
-# plan, mutated plans fail (1) with the violation named, bad input is 2; the export is a valid
-# baustelle-frames document; a two-brick wall planned by `baustelle plan` verifies.
+# pavilion parts, written by the verify unit tests' fixture, in tests/data/plans/): the plan
+# verifies (0) as a partial plan, mutated plans fail (1) with the violation named, bad input is 2;
+# the export is a valid baustelle-frames document; a two-brick wall planned by `baustelle plan`
+# verifies.
 source "$(dirname "$0")/common.bash"
 
-TESTBIN=$(dirname "$BIN")/verify_test
-if [[ ! -x $TESTBIN ]]; then
-  fail "$TESTBIN missing (build with the tests)"
-  finish
-fi
-BAUSTELLE_VERIFY_WRITE_PLAN="$TMP/plan.json" "$TESTBIN" --gtest_filter='Fixture.*' >/dev/null ||
-  fail "writing the fixture plan"
+# The verify unit tests' fixture plan, committed (the release build has no unit tests). A change
+# of the pavilion generator or the robots changes the design hash it records, and verify refuses
+# it: write it again with `BAUSTELLE_VERIFY_WRITE_PLAN=$PWD/tests/data/plans/pavilion-P364-P347.json
+# build-asan/bin/verify_test --gtest_filter='Fixture.*'`.
+cp "$SRC/tests/data/plans/pavilion-P364-P347.json" "$TMP/plan.json"
 P=$TMP/plan.json
 
 expect_exit 0 "plan verifies: 2 of 376 parts placed" -- "$BIN" verify "$P" --partial

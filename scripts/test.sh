@@ -39,10 +39,10 @@ echo "== end-to-end tests (release, beside the asan build): $((SECONDS - start))
 cat build/e2e-tests.log
 ((e2e_rc == 0)) || failed+=("end-to-end tests")
 if ((asan_built == 0)); then
-  # The fuzz build (clang, six modules) beside the unit tests: their last executables leave a
-  # core idle.
+  # The fuzz build (clang, six modules) beside the unit tests, on both cores: the unit tests'
+  # last executables (verify_test, komo_test) leave one idle.
   start=$SECONDS
-  JOBS=1 bash scripts/fuzz.sh 0 >build/fuzz-build.log 2>&1 &
+  JOBS=$jobs bash scripts/fuzz.sh 0 >build/fuzz-build.log 2>&1 &
   fuzz_build=$!
   step "unit tests (asan)" ctest --preset asan -j "$jobs"
   fuzz_built=0

@@ -3,14 +3,11 @@
 // uses komo) places pavilion parts one subgoal after another, each starting where the previous
 // ended, and the solutions are assembled into a plan file as docs/plan-format.md describes.
 // komo's slices are retimed so that no joint exceeds 90% of its URDF velocity limit (the path is
-// unchanged). Solving takes a few seconds, so the plan is cached in the temporary directory,
-// keyed by the design's and the URDFs' hashes (a stale cache cannot match them).
+// unchanged). Solving takes a few seconds; the pavilion fixture is committed (pavilionPlanFile).
 #include <gtest/gtest.h>
 
-#include <unistd.h>
 #include <algorithm>
 
-#include <filesystem>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -144,26 +141,13 @@ inline nlohmann::json makePlan(const Design& design, const std::vector<std::stri
   return nlohmann::json::parse(writer.text());
 }
 
-/// The pavilion plan placing P364 (a ground part), then P347 (its neighbour above), cached on
-/// disk (see the file comment). Returns the path of the cached file.
+/// The pavilion plan placing P364 (a ground part), then P347 (its neighbour above), as
+/// makePlan wrote it: committed, so that every machine tests the same plan and
+/// tests/cli/verify_cli.sh reads the same file. A changed generator or robot changes the design
+/// or URDF hash the plan records and the tests that use it fail; Fixture.WritesThePlanWhenAsked
+/// makes it again.
 inline std::string pavilionPlanFile() {
-  const Design& design = pavilion();
-  const std::string key =
-      fnv1a64(designToJson(design) + fileText(dataDir() + "/robots/crane.urdf") +
-              fileText(dataDir() + "/robots/mobile.urdf"))
-          .substr(8);
-  const auto path =
-      std::filesystem::temp_directory_path() / ("baustelle_verify_fixture_v2_" + key + ".json");
-  if (!std::filesystem::exists(path)) {
-    const nlohmann::json plan = makePlan(design, {"P364", "P347"});
-    const auto tmp = path.string() + ".tmp" + std::to_string(::getpid());
-    {
-      std::ofstream out(tmp);
-      out << plan.dump(1);
-    }
-    std::filesystem::rename(tmp, path);
-  }
-  return path.string();
+  return BAUSTELLE_SOURCE_DIR "/tests/data/plans/pavilion-P364-P347.json";
 }
 
 inline nlohmann::json pavilionPlan() {

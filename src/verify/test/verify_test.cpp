@@ -395,12 +395,12 @@ TEST(VerifyPlan, MotionTooLargeToCheckAndStateBudgets) {
   EXPECT_TRUE(says);
 }
 
-// For tests/cli/verify_cli.sh: writes the fixture plan to $BAUSTELLE_VERIFY_WRITE_PLAN.
+// Makes the committed fixture plan (pavilionPlanFile) again, into $BAUSTELLE_VERIFY_WRITE_PLAN.
 TEST(Fixture, WritesThePlanWhenAsked) {
   const char* path = std::getenv("BAUSTELLE_VERIFY_WRITE_PLAN");
   if (path == nullptr) GTEST_SKIP() << "BAUSTELLE_VERIFY_WRITE_PLAN not set";
   std::ofstream out(path);
-  out << pavilionPlan().dump(1) << "\n";
+  out << makePlan(pavilion(), {"P364", "P347"}).dump(1);
   ASSERT_TRUE(out.good()) << path;
 }
 

@@ -25,8 +25,8 @@ endif()
 # (GCC 12, geometry's batch 51.9 s with them, 29.2 s without, ASan alone 28.8 s), while a
 # misaligned access does not fault on x86-64 and a null dereference is ASan's SEGV report anyway.
 # (Tried and rejected: the unit tests' sources at -O0 saved 100 CPU-s of compiling and cost more
-# than that in running them; clang 14 for this build compiled 16% faster but its fixture plan did
-# not verify, see issue 12's note.)
+# than that in running them; clang 14 for this build compiled 16% faster, but the pavilion
+# fixture it planned failed its own verifier, which a GCC build's does not.)
 if(BAUSTELLE_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-sanitize=alignment,null
                       -fno-omit-frame-pointer -fno-sanitize-recover=undefined)

@@ -1,13 +1,13 @@
 #!/usr/bin/env bash
-# Every test (`make test`, and the first step of .ci/run): two builds, each test in one of them.
+# Every test (`make test`, and the first step of .ci/run): three builds, each test in one of them.
 #   release (GCC, -O2, build/): the CLI, and its end-to-end tests tests/cli/*.sh (label e2e);
 #   asan (GCC, ASan+UBSan, build-asan/): the unit tests (label unit);
 #   fuzz (clang, libFuzzer, build-fuzz/): the fuzz harnesses and the six modules they read with.
 # The end-to-end tests run beside the asan build (most of their time is plan_cli.sh on one core,
 # which would leave the other core idle); the unit tests run after it, the fuzz build beside them,
 # then each fuzz harness for FUZZ_SECONDS (default 5): the seeds and fuzz/regressions/ replayed,
-# then new inputs. Each step
-# prints its wall time; the e2e output is printed after the asan step. Exit 1 when any failed.
+# then new inputs. Each step prints its wall time; the output of one run beside another is printed
+# after it. Exit 1 when any failed.
 # Usage: scripts/test.sh [FUZZ_SECONDS]    (JOBS= the build and ctest parallelism)
 set -uo pipefail
 cd "$(dirname "$0")/.."
@@ -23,36 +23,40 @@ step() {
   ((rc == 0)) || failed+=("$name")
   return $rc
 }
+# beside KEY NAME CMD...: starts CMD in the background, its output to build/KEY.log; joined KEY
+# waits for it and reports it as the step NAME, its output printed after that line.
+declare -A beside_name beside_pid beside_start
+beside() {
+  local key=$1
+  beside_name[$key]=$2
+  shift 2
+  beside_start[$key]=$SECONDS
+  "$@" >"build/$key.log" 2>&1 &
+  beside_pid[$key]=$!
+}
+joined() {
+  local key=$1 rc=0
+  wait "${beside_pid[$key]}" || rc=$?
+  echo "== ${beside_name[$key]}: $((SECONDS - beside_start[$key])) s$( ((rc == 0)) || echo ", FAILED (exit $rc)")"
+  cat "build/$key.log"
+  ((rc == 0)) || failed+=("${beside_name[$key]}")
+  return $rc
+}
 release_build() { cmake --preset release >/dev/null && cmake --build build -j "$jobs"; }
 asan_build() { cmake --preset asan >/dev/null && cmake --build build-asan -j "$jobs"; }
 
 step "release build (the CLI)" release_build || exit 1
-start=$SECONDS
-mkdir -p build
-ctest --preset release -j "$jobs" >build/e2e-tests.log 2>&1 &
-e2e=$!
+beside e2e-tests "end-to-end tests (release, beside the asan build)" ctest --preset release -j "$jobs"
 step "asan build (unit tests)" asan_build
 asan_built=$?
-e2e_rc=0
-wait "$e2e" || e2e_rc=$?
-echo "== end-to-end tests (release, beside the asan build): $((SECONDS - start)) s$( ((e2e_rc == 0)) || echo ", FAILED (exit $e2e_rc)")"
-cat build/e2e-tests.log
-((e2e_rc == 0)) || failed+=("end-to-end tests")
+joined e2e-tests
 if ((asan_built == 0)); then
   # The fuzz build (clang, six modules) beside the unit tests, on both cores: the unit tests'
   # last executables (verify_test, komo_test) leave one idle.
-  start=$SECONDS
-  JOBS=$jobs bash scripts/fuzz.sh 0 >build/fuzz-build.log 2>&1 &
-  fuzz_build=$!
+  beside fuzz-build "fuzz build (clang, beside the unit tests)" env JOBS="$jobs" bash scripts/fuzz.sh 0
   step "unit tests (asan)" ctest --preset asan -j "$jobs"
-  fuzz_built=0
-  wait "$fuzz_build" || fuzz_built=$?
-  echo "== fuzz build (clang, beside the unit tests): $((SECONDS - start)) s$( ((fuzz_built == 0)) || echo ", FAILED (exit $fuzz_built)")"
-  if ((fuzz_built == 0)); then
+  if joined fuzz-build; then
     step "fuzz (${fuzz_seconds} s per harness)" bash scripts/fuzz.sh "$fuzz_seconds"
-  else
-    cat build/fuzz-build.log
-    failed+=("fuzz build")
   fi
 fi
 if ((${#failed[@]} > 0)); then

@@ -5,7 +5,7 @@
 set(cli_test_cost_plan_cli 70)
 set(cli_test_cost_hostile_cli 35)
 set(cli_test_cost_report_cli 25)
-set(cli_test_cost_verify_cli 12)
+set(cli_test_cost_verify_cli 5)
 set(cli_test_cost_solve_cli 3)
 file(GLOB cli_tests CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/cli/*.sh)
 foreach(script ${cli_tests})

@@ -400,7 +400,7 @@ TEST(Fixture, WritesThePlanWhenAsked) {
   const char* path = std::getenv("BAUSTELLE_VERIFY_WRITE_PLAN");
   if (path == nullptr) GTEST_SKIP() << "BAUSTELLE_VERIFY_WRITE_PLAN not set";
   std::ofstream out(path);
-  out << makePlan(pavilion(), {"P364", "P347"}).dump(1);
+  out << test::makePlan(test::pavilion(), {"P364", "P347"}).dump(1);
   ASSERT_TRUE(out.good()) << path;
 }
 

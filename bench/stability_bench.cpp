@@ -5,13 +5,16 @@
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <chrono>
 #include <map>
 #include <string>
 
 #include "design/generate.hpp"
 
+#include "stability/connections.hpp"
 #include "stability/equilibrium.hpp"
 #include "stability/psi.hpp"
+#include "stability/report.hpp"
 #include "stability/test/design_builders.hpp"
 
 namespace baustelle {
@@ -231,6 +234,63 @@ void BM_PavilionSequenceWarm(benchmark::State& st) {
   for (const auto& [j, ms] : step_ms) st.counters["warm_ms_at_" + std::to_string(j)] = ms;
 }
 BENCHMARK(BM_PavilionSequenceWarm)->Unit(benchmark::kMillisecond)->Iterations(1);
+
+// The verifier's job with the design's own connections (connectionDefaults: mu 0.5, 20 kN bolts,
+// 50 kN ground anchors): every prefix of the bottom-up order, as equilibriumSequence runs it on
+// Arg threads. Counters: CPU seconds of the slowest run, states that stand.
+void BM_PavilionVerifierSequence(benchmark::State& st) {
+  const Design design = generateDesign("buga");
+  const StabilityModel model = makeStabilityModel(design);
+  const std::vector<int> order = bottomUp(model);
+  const EquilibriumOptions o = connectionDefaults(design);
+  int standing = 0;
+  long iterations = 0;
+  for (auto _ : st) {
+    const std::vector<EquilibriumResult> seq =
+        equilibriumSequence(model, order, o, static_cast<int>(st.range(0)));
+    standing = 0;
+    iterations = 0;
+    for (const EquilibriumResult& r : seq) {
+      standing += r.stands;
+      iterations += r.iterations;
+    }
+  }
+  st.counters["states"] = model.size();
+  st.counters["standing"] = standing;
+  st.counters["iters"] = static_cast<double>(iterations);
+}
+BENCHMARK(BM_PavilionVerifierSequence)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
+
+// A candidate check as the certified planner makes it: back to the state U (the first Arg
+// parts of the bottom-up order, solved), add one part, solve warm. Counters: ms of the return
+// to U and of the solve.
+void BM_PavilionCandidateCheck(benchmark::State& st) {
+  const Design design = generateDesign("buga");
+  const StabilityModel model = makeStabilityModel(design);
+  const std::vector<int> order = bottomUp(model);
+  const int n = static_cast<int>(st.range(0));
+  EquilibriumSolver solver(model, connectionDefaults(design));
+  for (int j = 1; j < n; ++j) solver.solve(std::span(order).first(j));
+  solver.saveCheckpoint();
+  double restore = 0, solve = 0;
+  for (auto _ : st) {
+    const auto t0 = std::chrono::steady_clock::now();
+    solver.restoreCheckpoint();
+    const auto t1 = std::chrono::steady_clock::now();
+    benchmark::DoNotOptimize(solver.solve(std::span(order).first(n)).stands);
+    const auto t2 = std::chrono::steady_clock::now();
+    restore += std::chrono::duration<double, std::milli>(t1 - t0).count();
+    solve += std::chrono::duration<double, std::milli>(t2 - t1).count();
+  }
+  st.counters["restore_ms"] = restore / static_cast<double>(st.iterations());
+  st.counters["solve_ms"] = solve / static_cast<double>(st.iterations());
+}
+BENCHMARK(BM_PavilionCandidateCheck)->Arg(50)->Arg(200)->Arg(376)->Unit(benchmark::kMillisecond);
 
 void BM_PavilionPsiStatics(benchmark::State& st) {
   const StabilityModel& model = pavilionModel();

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <thread>
 
 #include <fmt/format.h>
@@ -59,8 +60,12 @@ std::vector<EquilibriumResult> equilibriumSequence(const StabilityModel& model,
   for (int k = 0; k < runs; ++k)
     cut[k] = static_cast<int>(std::lround(n * std::cbrt(static_cast<double>(k) / runs)));
   std::vector<EquilibriumResult> out(n);
+  // Every run stays on the warm simplex: its first state (cold) by the dual simplex, as a
+  // barrier solve leaves no basis and every state after it would be solved cold too.
+  EquilibriumOptions chain = options;
+  chain.barrier_min_rows = std::numeric_limits<int>::max();
   const auto run = [&](int k) {
-    EquilibriumSolver solver(model, options);
+    EquilibriumSolver solver(model, chain);
     for (int j = cut[k]; j < cut[k + 1]; ++j) out[j] = solver.solve(order.first(j + 1));
   };
   std::vector<std::thread> threads;

@@ -1,5 +1,5 @@
 # Baustelle's front door. `make demo` runs the main job; `make test` runs every test.
-.PHONY: all deps build test asan fuzz demo bench format clean
+.PHONY: all deps build test slurm-test asan fuzz demo bench format clean
 
 JOBS ?= $(shell nproc)
 BIN := build/bin/baustelle
@@ -23,6 +23,11 @@ build: deps
 TEST_FUZZ_SECONDS ?= 5
 test: deps
 	@JOBS=$(JOBS) bash scripts/test.sh $(TEST_FUZZ_SECONDS)
+
+# `baustelle sweep --runner slurm` against a real Slurm started on this machine alone (munged,
+# slurmctld, slurmd in a temporary folder; as root): tests/slurm/slurm_sweep.sh.
+slurm-test: build
+	@bash tests/slurm/slurm_sweep.sh $(BIN)
 
 asan: deps
 	@cmake --preset asan >/dev/null

@@ -11,6 +11,8 @@ packages=(
   nlohmann-json3-dev libcli11-dev libspdlog-dev libfmt-dev libtbb-dev
   liburdfdom-dev libtinyobjloader-dev libgtest-dev libgmock-dev libbenchmark-dev
   jq
+  parallel                                  # baustelle sweep --runner parallel (docs/sweeps.md)
+  slurmctld slurmd slurm-client munge       # baustelle sweep --runner slurm; make slurm-test
   pybind11-dev python3-dev python3-numpy python3-pytest  # the Python module (docs/python.md)
   chromium
 )

@@ -235,14 +235,18 @@ std::vector<Figure> runFigures(const std::vector<RunData>& runs,
                                         {"% restarts (P_pose, P_seq)", "% RRT (motion problems)"},
                                         {"#0072b2", "#d55e00"}, shares)});
 
-  std::vector<std::string> header;
-  std::vector<std::vector<std::string>> rows;
-  comparisonTable(runs, header, rows);
   figures.push_back({"table.svg",
                      "Time usage: these runs (s) and the reference paper's Table I (grey, hours, "
                      "376-part BUGA pavilion on one Xeon core).",
-                     tableSvg("Time usage per run and reference", header, rows)});
+                     comparisonTableSvg(runs)});
   return figures;
+}
+
+std::string comparisonTableSvg(const std::vector<RunData>& runs) {
+  std::vector<std::string> header;
+  std::vector<std::vector<std::string>> rows;
+  comparisonTable(runs, header, rows);
+  return tableSvg("Time usage per run and reference", header, rows);
 }
 
 Replay replayFromFrames(const json& frames, const std::string& file) {

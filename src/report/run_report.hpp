@@ -54,6 +54,10 @@ std::vector<Figure> runFigures(const std::vector<RunData>& runs,
 void comparisonTable(const std::vector<RunData>& runs, std::vector<std::string>& header,
                      std::vector<std::vector<std::string>>& rows);
 
+/// The comparison table as one SVG figure (tableSvg of comparisonTable): the report's table.svg
+/// and `baustelle sweep collect`'s table1.svg.
+std::string comparisonTableSvg(const std::vector<RunData>& runs);
+
 /// Pose keys of every shape: what the viewer interpolates. A shape's keys are its poses at the
 /// samples where it starts or stops moving (and sample 0), so constant stretches cost nothing.
 struct Replay {

@@ -94,9 +94,13 @@ for sub in $("$BIN" --help 2>&1 | subcommands); do
 done
 grep -q -- "--json" <<<"$help" || fail "the --help texts list no options: $help"
 
+# The flags of the programs the sweep's runners start (GNU parallel, sbatch), in the file that
+# builds their command lines and the job script: not Baustelle's.
+foreign="--will-cite --joblog --arg-file --job-name --array --output --cpus-per-task --parsable"
 checked=0
 while read -r flag where; do
   [[ -n "$flag" ]] || continue
+  [[ $where == src/cli/sweep_command.cpp:* && " $foreign " == *" $flag "* ]] && continue
   checked=$((checked + 1))
   grep -Eq -- "(^|[^a-z0-9-])${flag}([^a-z0-9-]|$)" <<<"$help" ||
     fail "$where names $flag, which no subcommand accepts (see baustelle SUBCOMMAND --help)"

@@ -18,6 +18,7 @@
 #include <cstring>
 #include <ctime>
 #include <filesystem>
+#include <limits>
 #include <map>
 #include <memory>
 #include <sstream>
@@ -107,6 +108,59 @@ json runArgs(const SweepRun& run) {
           {"cwd", fs::current_path().string()}};
 }
 
+/// What a key of a sweep's file holds.
+enum class Kind { kString, kInteger, kObject, kStrings };
+
+/// The sweep's file at path: a JSON object of the given "format" with every key of keys of its
+/// kind. Throws InputError(path, "/KEY", problem) otherwise (a file edited or cut short by hand).
+json readSweepFile(const fs::path& path, const std::string& format,
+                   const std::vector<std::pair<const char*, Kind>>& keys) {
+  const std::string file = path.string();
+  json doc = readJsonFile(file, limits::kDefaultBytes);
+  if (!doc.is_object() || doc.value("format", json()) != format)
+    throw InputError(file, "/format",
+                     fmt::format("expected \"{}\" (written by baustelle sweep)", format));
+  for (const auto& [key, kind] : keys) {
+    const json* v = doc.contains(key) ? &doc[key] : nullptr;
+    const bool ok =
+        v && (kind == Kind::kString    ? v->is_string()
+              : kind == Kind::kInteger ? v->is_number_integer()
+              : kind == Kind::kObject
+                  ? v->is_object()
+                  : v->is_array() && std::all_of(v->begin(), v->end(),
+                                                 [](const json& a) { return a.is_string(); }));
+    if (!ok)
+      throw InputError(file, std::string("/") + key,
+                       kind == Kind::kString    ? "expected a string"
+                       : kind == Kind::kInteger ? "expected a whole number"
+                       : kind == Kind::kObject  ? "expected an object"
+                                                : "expected an array of strings");
+  }
+  return doc;
+}
+
+/// run.json: what run-one writes last.
+json readRunFile(const fs::path& dir) {
+  return readSweepFile(dir / "run.json", "baustelle-sweep-run",
+                       {{"id", Kind::kString},
+                        {"design", Kind::kString},
+                        {"values", Kind::kObject},
+                        {"plan_exit", Kind::kInteger},
+                        {"verify_exit", Kind::kInteger},
+                        {"machine", Kind::kString},
+                        {"concurrent_runs", Kind::kInteger}});
+}
+
+/// args.json: what the sweep writes before a runner starts.
+json readArgsFile(const fs::path& dir) {
+  return readSweepFile(dir / "args.json", "baustelle-sweep-args",
+                       {{"id", Kind::kString},
+                        {"design", Kind::kString},
+                        {"values", Kind::kObject},
+                        {"argv", Kind::kStrings},
+                        {"cwd", Kind::kString}});
+}
+
 /// A run's state as `sweep status` tells it.
 struct RunState {
   std::string id, design;
@@ -123,7 +177,7 @@ RunState runState(const fs::path& dir) {
   RunState s;
   s.id = dir.filename().string();
   if (fs::exists(dir / "run.json")) {
-    const json run = readJsonFile((dir / "run.json").string(), limits::kDefaultBytes);
+    const json run = readRunFile(dir);
     s.design = run.at("design").get<std::string>();
     s.plan_exit = run.at("plan_exit").get<int>();
     s.verify_exit = run.at("verify_exit").get<int>();
@@ -131,16 +185,17 @@ RunState runState(const fs::path& dir) {
     s.state = s.plan_exit == 0 && s.verify_exit == 0 ? "done" : "failed";
     return s;
   }
-  if (fs::exists(dir / "args.json"))
-    s.design = readJsonFile((dir / "args.json").string(), limits::kDefaultBytes)
-                   .at("design")
-                   .get<std::string>();
+  if (fs::exists(dir / "args.json")) s.design = readArgsFile(dir).at("design").get<std::string>();
   s.state = "pending";
   if (fs::exists(dir / "started")) {
-    const json started = readJsonFile((dir / "started").string(), limits::kDefaultBytes);
+    const json started = readSweepFile(dir / "started", "baustelle-sweep-started",
+                                       {{"machine", Kind::kString}, {"pid", Kind::kInteger}});
     const std::string host = started.at("machine").get<std::string>();
-    const auto pid = started.at("pid").get<pid_t>();
-    const bool gone = host == hostName() && ::kill(pid, 0) != 0 && errno == ESRCH;
+    const auto pid = started.at("pid").get<std::int64_t>();
+    if (pid <= 0 || pid > std::numeric_limits<pid_t>::max())
+      throw InputError((dir / "started").string(), "/pid", "expected a process id");
+    const bool gone =
+        host == hostName() && ::kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH;
     if (gone) {
       s.interrupted = true;
     } else {
@@ -180,7 +235,7 @@ int runOne(const std::string& out, const std::string& id, int concurrent) {
     std::printf("sweep: %s %s: done before (%s)\n", id.c_str(), s.design.c_str(), s.state.c_str());
     return s.state == "done" ? kOk : kNo;
   }
-  const json args = readJsonFile(args_file, limits::kDefaultBytes);
+  const json args = readArgsFile(dir);
   writeJsonAtomically({{"format", "baustelle-sweep-started"},
                        {"version", 1},
                        {"machine", hostName()},
@@ -341,7 +396,7 @@ Collected collect(const std::string& out) {
   Collected c;
   for (const fs::path& dir : runDirs(out)) {
     if (!fs::exists(dir / "run.json")) continue;
-    const json run = readJsonFile((dir / "run.json").string(), limits::kDefaultBytes);
+    const json run = readRunFile(dir);
     json row = {{"id", run.at("id")},
                 {"design", run.at("design")},
                 {"values", run.at("values")},
@@ -366,9 +421,10 @@ Collected collect(const std::string& out) {
       // The run folder as the "file": the figure's run column is its stem, the run's id.
       if (p.status.complete) c.complete.push_back(runData(std::move(p), dir.string()));
     }
-    if (fs::exists(dir / "verify.json"))
-      row["verified"] =
-          readJsonFile((dir / "verify.json").string(), limits::kDefaultBytes).value("ok", false);
+    if (fs::exists(dir / "verify.json")) {
+      const json v = readJsonFile((dir / "verify.json").string(), limits::kDefaultBytes);
+      row["verified"] = v.is_object() && v.contains("ok") && v["ok"] == true;
+    }
     c.rows.push_back(std::move(row));
   }
   return c;

@@ -198,6 +198,25 @@ for o in "${outputs[@]}"; do
   hostile sweep collect "$TMP/dir" --csv "$o"
 done
 hostile sweep "$TMP/one.spec" --out "$TMP/sweep" --runner nosuch
+# A sweep's folder whose run files (run.json, args.json, started) are every input: status,
+# collect and run-one refuse them with a message.
+for f in "${inputs[@]}"; do
+  [[ -n $f ]] || continue
+  for name in run.json args.json started; do
+    rm -rf "$TMP/hs"
+    mkdir -p "$TMP/hs/runs/r"
+    echo '{"format": "baustelle-sweep-args", "id": "r", "design": "generate wall", "values": {},
+           "argv": [], "cwd": "/"}' >"$TMP/hs/runs/r/args.json"
+    ln -sfn "$f" "$TMP/hs/runs/r/$name"
+    hostile sweep status "$TMP/hs"
+    hostile sweep collect "$TMP/hs"
+    [[ $name == args.json ]] && hostile sweep run-one "$TMP/hs" r
+  done
+done
+hostile sweep status "$TMP/dir"
+hostile sweep run-one "$TMP/dir" nosuch
+hostile sweep "$TMP/one.spec" --out "$TMP/sweep" --runner slurm --sbatch-args="--a=b
+#SBATCH"
 
 # Arguments that are not UTF-8 text (they would end up in JSON outputs), unknown options.
 hostile inspect "$TMP/$(printf '\xff').json"

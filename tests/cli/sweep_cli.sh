@@ -59,6 +59,17 @@ expect_exit 0 "2 runs, 1 done before, 1 to run" -- \
 [[ $(wc -l <"$TMP/p/parallel/joblog") -eq 2 ]] || fail "resumed joblog: $(cat "$TMP/p/parallel/joblog")"
 expect_exit 2 "only for --runner slurm" -- "$BIN" sweep "$TMP/wall.spec" --out "$TMP/p" --no-submit
 
+# A design file named relative to the sweep's working directory: each run plans it from there,
+# wherever its runner starts it (here GNU parallel, started from another folder).
+mkdir -p "$TMP/rel"
+"$BIN" generate wall --param bricks=2 --param courses=1 --out "$TMP/rel/wall.json" >/dev/null
+printf 'design wall.json\nseed: 1\n' >"$TMP/rel/file.spec"
+bin=$(realpath "$BIN")
+(cd "$TMP/rel" && "$bin" sweep file.spec --out ../f --runner parallel >/dev/null) ||
+  fail "a sweep of a design file by a relative path"
+jq -e '.plan_exit == 0 and .verify_exit == 0' "$TMP"/f/runs/*/run.json >/dev/null ||
+  fail "relative design file: $(cat "$TMP"/f/runs/*/plan.log)"
+
 # Slurm, not submitted: one array task per unfinished run, --jobs at a time, a log per task.
 printf 'generate wall bricks=2 courses=1\nseed: 1 2 3 4\n' >"$TMP/four.spec"
 cp -r "$TMP/s" "$TMP/q"

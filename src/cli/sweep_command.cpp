@@ -224,6 +224,8 @@ std::vector<fs::path> runDirs(const std::string& out) {
 /// and concurrent (the runs at a time of its runner). kOk when the plan is complete and verifies.
 /// A run already done is left as it is.
 int runOne(const std::string& out, const std::string& id, int concurrent) {
+  if (id.empty() || id.find_first_not_of("0123456789abcdef") != std::string::npos)
+    throw InputError("id", id, "expected a run's id (hex digits: its folder's name under runs/)");
   // Absolute: the run changes to the spec's working directory before it plans.
   const fs::path dir = fs::absolute(runDir(out, id));
   const std::string args_file = (dir / "args.json").string();

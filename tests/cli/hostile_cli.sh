@@ -204,17 +204,18 @@ for f in "${inputs[@]}"; do
   [[ -n $f ]] || continue
   for name in run.json args.json started; do
     rm -rf "$TMP/hs"
-    mkdir -p "$TMP/hs/runs/r"
-    echo '{"format": "baustelle-sweep-args", "id": "r", "design": "generate wall", "values": {},
-           "argv": [], "cwd": "/"}' >"$TMP/hs/runs/r/args.json"
-    ln -sfn "$f" "$TMP/hs/runs/r/$name"
+    mkdir -p "$TMP/hs/runs/0f"
+    echo '{"format": "baustelle-sweep-args", "id": "0f", "design": "generate wall", "values": {},
+           "argv": [], "cwd": "/"}' >"$TMP/hs/runs/0f/args.json"
+    ln -sfn "$f" "$TMP/hs/runs/0f/$name"
     hostile sweep status "$TMP/hs"
     hostile sweep collect "$TMP/hs"
-    [[ $name == args.json ]] && hostile sweep run-one "$TMP/hs" r
+    [[ $name == args.json ]] && hostile sweep run-one "$TMP/hs" 0f
   done
 done
 hostile sweep status "$TMP/dir"
-hostile sweep run-one "$TMP/dir" nosuch
+hostile sweep run-one "$TMP/dir" 00
+hostile sweep run-one "$TMP/dir" ../dir
 hostile sweep "$TMP/one.spec" --out "$TMP/sweep" --runner slurm --sbatch-args="--a=b
 #SBATCH"
 

@@ -92,6 +92,14 @@ bash -n "$script" || fail "the script is not bash"
 expect_exit 2 "--sbatch-args: partition=short: expected sbatch options as --name=value" -- \
   "$BIN" sweep "$TMP/four.spec" --out "$TMP/q" --runner slurm --no-submit --sbatch-args=partition=short
 
+# sbatch's refusal (here: a Slurm configuration without a cluster) and a missing GNU parallel are
+# one-line errors.
+: >"$TMP/empty.conf"
+expect_exit 2 "sweep.sbatch: sbatch refused it \(exit 1\): sbatch: fatal: Unable to process" -- \
+  env SLURM_CONF="$TMP/empty.conf" "$BIN" sweep "$TMP/four.spec" --out "$TMP/q" --runner slurm
+expect_exit 2 "^error: parallel: cannot start it: No such file or directory \(not installed\?" -- \
+  env PATH=/nonexistent "$(realpath "$BIN")" sweep "$TMP/four.spec" --out "$TMP/q" --runner parallel
+
 # Status of the partly done sweep: 2 done, 2 pending; a started run (this shell's process) is
 # running, one whose process is gone pending again, a run.json with a failed verify is failed.
 expect_exit 0 "4 runs: 2 done, 0 running, 0 failed, 2 pending" -- "$BIN" sweep status "$TMP/q"

@@ -42,6 +42,28 @@ expect_exit 0 "2 runs, 1 done before, 1 to run" -- "$BIN" sweep "$TMP/wall.spec"
 python3 "$SRC/scripts/same-plan.py" "$TMP/first.json" "$TMP/s/runs/$first/plan.json" >/dev/null ||
   fail "the run after a killed run is not the same plan"
 
+# A sweep killed for real (its process group, once a run has finished): run again, it runs exactly
+# the runs without run.json, leaves the finished ones untouched, and ends with all four verified.
+# (However far the sweep got before the kill, the checks hold; the wait is bounded.)
+printf 'generate wall bricks=2 courses=1\nseed: 5 6 7 8\n' >"$TMP/kill.spec"
+setsid "$BIN" sweep "$TMP/kill.spec" --out "$TMP/k" >/dev/null 2>&1 &
+sweep_pid=$!
+for _ in $(seq 300); do
+  compgen -G "$TMP/k/runs/*/run.json" >/dev/null && break
+  sleep 0.1
+done
+kill -- -"$sweep_pid" 2>/dev/null
+wait "$sweep_pid" 2>/dev/null
+done_before=$(compgen -G "$TMP/k/runs/*/run.json" | wc -l)
+((done_before >= 1)) || fail "no run of the sweep to kill finished in 30 s"
+stat -c '%n %y' "$TMP"/k/runs/*/run.json >"$TMP/k.before"
+expect_exit 0 "4 runs, $done_before done before, $((4 - done_before)) to run" -- \
+  "$BIN" sweep "$TMP/kill.spec" --out "$TMP/k"
+while read -r file _; do
+  grep -qxF "$(stat -c '%n %y' "$file")" "$TMP/k.before" || fail "$file was written again"
+done <"$TMP/k.before"
+expect_exit 0 "4 runs: 4 done, 0 running, 0 failed, 0 pending" -- "$BIN" sweep status "$TMP/k"
+
 # GNU parallel: the same run folders, the same plans; resumed, it runs only the missing run.
 expect_exit 0 "2 runs, 0 done before, 2 to run \(2 at a time, parallel runner\)" -- \
   "$BIN" sweep "$TMP/wall.spec" --out "$TMP/p" --jobs 2 --runner parallel

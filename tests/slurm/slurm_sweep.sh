@@ -19,7 +19,7 @@ fail() {
   echo "slurm-test: FAIL: $*" >&2
   exit 1
 }
-for tool in munged slurmctld slurmd sbatch squeue sinfo scontrol parallel jq python3; do
+for tool in munged slurmctld slurmd sbatch squeue scancel sinfo scontrol parallel jq python3; do
   command -v "$tool" >/dev/null || fail "$tool is missing: run scripts/install-deps.sh (make deps)"
 done
 [[ $(id -u) -eq 0 ]] || fail "run as root: slurmd starts the jobs as their users"
@@ -27,8 +27,16 @@ done
 T=$(mktemp -d /tmp/baustelle-slurm.XXXXXX)
 chmod 700 "$T"
 pids=()
+job=
+job_gone() { [[ -z $(timeout 5 squeue -h -j "$job" -o %i 2>/dev/null) ]]; }
 cleanup() {
   local rc=$?
+  # A job still running (a failed check) is cancelled first: its steps are not the daemons'
+  # children.
+  if [[ -n $job ]]; then
+    timeout 10 scancel "$job" 2>/dev/null || true
+    for _ in $(seq 50); do job_gone && break; sleep 0.2; done
+  fi
   for pid in "${pids[@]}"; do kill "$pid" 2>/dev/null || true; done
   for pid in "${pids[@]}"; do
     for _ in $(seq 50); do kill -0 "$pid" 2>/dev/null || break; sleep 0.1; done
@@ -113,7 +121,6 @@ printf 'generate wall bricks=2 courses=1\nseed: 1 2 3 4\n' >"$T/wall.spec"
 "$BIN" sweep "$T/wall.spec" --out "$T/slurm" --runner slurm --jobs "$cpus" | tee "$T/submit.txt"
 job=$(sed -n 's/^sweep: submitted job \([0-9]*\):.*/\1/p' "$T/submit.txt")
 [[ -n $job ]] || fail "no job id in the sweep's output"
-job_gone() { [[ -z $(squeue -h -j "$job" -o %i 2>/dev/null) ]]; }
 wait_for "$SWEEP_TIMEOUT" "end of job $job" job_gone
 "$BIN" sweep status "$T/slurm" --json >"$T/status.json"
 jq -e '.format == "baustelle-sweep-status" and .total == 4 and .counts.done == 4' \

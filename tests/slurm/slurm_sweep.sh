@@ -5,7 +5,7 @@
 # sweep of a small wall, waits for it (bounded), and checks that `sweep status` says 4 done, that
 # `sweep collect` finds 4 complete verified plans and writes the Table I figure, and that the same
 # spec through `--runner parallel` and `--runner local` gives the same plans, timings aside
-# (scripts/same-plan.py). Installs nothing: the packages come from scripts/install-deps.sh. Runs
+# (scripts/same-plan.py) and run folders of the same files. Installs nothing: the packages come from scripts/install-deps.sh. Runs
 # as root (the daemons' user). Every wait is bounded; the daemons are killed on exit.
 # Usage: tests/slurm/slurm_sweep.sh BAUSTELLE_BINARY
 set -euo pipefail
@@ -136,6 +136,11 @@ logs=$(ls "$T/slurm/slurm/logs" | grep -c "^${job}_[0-3]\.out$" || true)
 "$BIN" sweep "$T/wall.spec" --out "$T/parallel" --runner parallel --jobs "$cpus" >/dev/null
 [[ -s $T/parallel/parallel/joblog ]] || fail "no GNU parallel job log"
 "$BIN" sweep "$T/wall.spec" --out "$T/local" --runner local --jobs "$cpus" >/dev/null
+files() { (cd "$1/runs" && find . -type f | sort); }
+for other in parallel local; do
+  [[ $(files "$T/slurm") == $(files "$T/$other") ]] ||
+    fail "the slurm and $other runners' run folders hold other files"
+done
 for dir in "$T"/slurm/runs/*; do
   id=$(basename "$dir")
   for other in parallel local; do

@@ -5,8 +5,9 @@
 # sweep of a small wall, waits for it (bounded), and checks that `sweep status` says 4 done, that
 # `sweep collect` finds 4 complete verified plans and writes the Table I figure, and that the same
 # spec through `--runner parallel` and `--runner local` gives the same plans, timings aside
-# (scripts/same-plan.py) and run folders of the same files. Installs nothing: the packages come from scripts/install-deps.sh. Runs
-# as root (the daemons' user). Every wait is bounded; the daemons are killed on exit.
+# (scripts/same-plan.py) in run folders of the same files. Installs nothing: the packages come
+# from scripts/install-deps.sh. Runs as root (the daemons' user). Every wait is bounded; the
+# daemons are killed on exit.
 # Usage: tests/slurm/slurm_sweep.sh BAUSTELLE_BINARY
 set -euo pipefail
 BIN=$(realpath "$1")

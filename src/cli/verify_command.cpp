@@ -1,10 +1,11 @@
-// `baustelle verify` (the independent plan verifier) and `baustelle export` (frames for other
-// programs), both reading a plan file without the planner (src/verify).
+// `baustelle verify` (the independent plan verifier) and `baustelle export` (frames and COMPAS
+// data for other programs), both reading a plan file without the planner (src/verify).
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <stdexcept>
 #include <string>
 
 #include "cli/command.hpp"
@@ -13,6 +14,7 @@
 #include "core/error.hpp"
 #include "core/file.hpp"
 #include "core/limits.hpp"
+#include "verify/compas_export.hpp"
 #include "verify/frames.hpp"
 #include "verify/verify.hpp"
 
@@ -136,24 +138,43 @@ void addVerify(CLI::App& app, int* exit_code) {
 void addExport(CLI::App& app, int* exit_code) {
   auto* cmd = app.add_subcommand(
       "export",
-      "write a plan's shapes and their world poses per sample (baustelle-frames JSON) for\n"
-      "programs that replay plans without our kinematics. Exit code 0: written; 2: bad input");
+      "write a plan for other programs: its shapes and their world poses per sample\n"
+      "(--frames, baustelle-frames JSON), or the assembly with its placement order, steps and\n"
+      "props and the robots' joint trajectories (--compas, COMPAS JSON for compas.json_load;\n"
+      "compas_assembly Assembly, compas_fab JointTrajectory). Exit code 0: written; 2: bad input");
   struct Args : ExportArgs {
-    std::string plan;
+    std::string plan, compas;
   };
   auto a = std::make_shared<Args>();
   cmd->add_option("plan", a->plan, "plan file (baustelle-plan JSON)")->required();
-  cmd->add_option("--frames", a->frames, "output file (baustelle-frames JSON)")->required();
+  cmd->add_option("--frames", a->frames, "output file (baustelle-frames JSON)");
+  cmd->add_option("--compas", a->compas,
+                  "output file (COMPAS JSON: the design's blocks with the plan as node "
+                  "attributes, a JointTrajectory per robot and phase; docs/plan-format.md)");
   addExportArgs(cmd, *a);
   cmd->callback([=] {
     *exit_code = runGuarded([&] {
+      if (a->frames.empty() && a->compas.empty())
+        throw std::invalid_argument(
+            "export: give --frames FILE, --compas FILE or both (see --help)");
+      for (const std::string* out : {&a->frames, &a->compas})
+        if (!out->empty()) requireWritable(*out);
       const verify::PlanContext plan = verify::loadPlan(a->plan, a->design, dataDir());
-      // Streamed: the pavilion's full export is too big for a JSON tree.
-      writeFileAtomically(a->frames,
-                          [&](std::ostream& out) { verify::writeFrames(plan, a->options, out); });
-      std::printf("%s: frames of %d samples (stride %d%s) written\n", a->frames.c_str(),
-                  plan.numSamples(), a->options.stride,
-                  a->options.only_moving ? ", only moving" : "");
+      if (!a->frames.empty()) {
+        // Streamed: the pavilion's full export is too big for a JSON tree.
+        writeFileAtomically(a->frames,
+                            [&](std::ostream& out) { verify::writeFrames(plan, a->options, out); });
+        std::printf("%s: frames of %d samples (stride %d%s) written\n", a->frames.c_str(),
+                    plan.numSamples(), a->options.stride,
+                    a->options.only_moving ? ", only moving" : "");
+      }
+      if (!a->compas.empty()) {
+        const nlohmann::json doc = verify::exportCompas(plan);
+        writeFileAtomically(a->compas, doc.dump() + "\n");
+        std::printf("%s: COMPAS assembly of %d blocks, %zu joint trajectories written\n",
+                    a->compas.c_str(), plan.numParts(),
+                    doc["data"]["attributes"]["trajectories"].size());
+      }
       return kOk;
     });
   });

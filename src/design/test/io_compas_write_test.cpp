@@ -1,0 +1,135 @@
+// compasAssemblyJson read back by the COMPAS importer (io_compas.cpp): the same blocks under the
+// same keys, the same vertices in world coordinates (1e-9 m), the same supports; the layout of
+// the envelopes is the samples' (tests/data/compas).
+#include <gtest/gtest.h>
+
+#include <fstream>
+#include <limits>
+#include <nlohmann/json.hpp>
+#include <regex>
+#include <set>
+#include <string>
+
+#include "design/generate.hpp"
+#include "design/io.hpp"
+#include "design/io_compas.hpp"
+
+namespace baustelle {
+namespace {
+
+using nlohmann::json;
+
+const std::string kCompasSamples = std::string(BAUSTELLE_SOURCE_DIR) + "/tests/data/compas/";
+
+// Largest distance from a vertex of a to the nearest of b, and back (both parts at their targets).
+double vertexSetDistance(const Design& a, int i, const Design& b, int j) {
+  const std::vector<Vec3> va = a.worldVertices(i), vb = b.worldVertices(j);
+  auto oneWay = [](const std::vector<Vec3>& from, const std::vector<Vec3>& to) {
+    double worst = 0;
+    for (const Vec3& p : from) {
+      double best = std::numeric_limits<double>::infinity();
+      for (const Vec3& q : to) best = std::min(best, (p - q).norm());
+      worst = std::max(worst, best);
+    }
+    return worst;
+  };
+  return std::max(oneWay(va, vb), oneWay(vb, va));
+}
+
+CompasAssemblyExtras seeded(const std::string& seed) {
+  CompasAssemblyExtras extras;
+  extras.guid_seed = seed;
+  return extras;
+}
+
+// The written data read back by the importer: same keys (ids), supports and vertices.
+void expectRoundTrip(const Design& original, const std::string& name) {
+  const json doc = compasAssemblyJson(original, seeded(name));
+  const Design back = parseDesign(doc.dump(), name + ".compas.json");
+  ASSERT_EQ(back.size(), original.size()) << name;
+  const std::vector<std::string> keys = compasNodeKeys(original);
+  for (int i = 0; i < original.size(); ++i) {
+    EXPECT_EQ(back.parts[i].id, keys[i]) << name;
+    EXPECT_EQ(back.parts[i].ground, original.parts[i].ground) << name << " " << keys[i];
+    EXPECT_EQ(back.parts[i].geometry.vertices.size(), original.parts[i].geometry.vertices.size())
+        << name << " " << keys[i];
+    EXPECT_LE(vertexSetDistance(original, i, back, i), 1e-9) << name << " " << keys[i];
+    EXPECT_EQ(static_cast<bool>(back.parts[i].pieces), static_cast<bool>(original.parts[i].pieces))
+        << name << " " << keys[i];
+  }
+  EXPECT_EQ(back.name, original.name);
+}
+
+TEST(CompasWrite, SamplesReadBackWithTheirKeysAndVertices) {
+  // Convex cubes, concave-long's interlocking (non-convex) blocks, the shelf's U-shaped frame,
+  // bridge's slightly twisted voussoirs (its meshes triangulated on load).
+  for (const char* file : {"cubes.json", "concave-long.json", "shelf-s1.json", "bridge.json"}) {
+    const Design d = loadDesign(kCompasSamples + file);
+    expectRoundTrip(d, file);
+    // A block's key is the file's key (the ids of a COMPAS design are its keys).
+    for (int i = 0; i < d.size(); ++i) EXPECT_EQ(compasNodeKeys(d)[i], d.parts[i].id) << file;
+  }
+}
+
+TEST(CompasWrite, GeneratedDesignsAreKeyedByIndexWithTheirIdsAsAttributes) {
+  const Design wall = generateDesign("wall", {{"bricks", 3}, {"courses", 2}}, 1);
+  expectRoundTrip(wall, "wall");
+  const json doc = compasAssemblyJson(wall);
+  const json& node = doc["data"]["graph"]["data"]["node"];
+  const int n = wall.size();
+  ASSERT_GT(n, 2);
+  ASSERT_EQ(static_cast<int>(node.size()), n);
+  EXPECT_EQ(node["0"]["part"], wall.parts[0].id);
+  EXPECT_EQ(node[std::to_string(n - 1)]["part"], wall.parts[n - 1].id);
+  EXPECT_EQ(doc["data"]["graph"]["data"]["max_node"], n - 1);
+  // Two bricks side by side touch: an edge between them, and adjacency both ways.
+  const json& adjacency = doc["data"]["graph"]["data"]["adjacency"];
+  EXPECT_FALSE(adjacency["0"].empty());
+  for (const auto& [u, row] : adjacency.items())
+    for (const auto& [v, value] : row.items()) EXPECT_TRUE(adjacency[v].contains(u)) << u << v;
+}
+
+TEST(CompasWrite, EnvelopesMirrorTheSamples) {
+  std::ifstream in(kCompasSamples + "cubes.json");
+  const json sample = json::parse(in);
+  const Design d = loadDesign(kCompasSamples + "cubes.json");
+  CompasAssemblyExtras extras = seeded("cubes");
+  extras.attributes = {{"extra", 1}};
+  extras.node_defaults = {{"order", nullptr}};
+  extras.node_attributes = {{{"order", 2}}, json::object(), json::object()};
+  const json doc = compasAssemblyJson(d, extras);
+  auto keysOf = [](const json& j) {
+    std::set<std::string> out;
+    for (const auto& [k, v] : j.items()) out.insert(k);
+    return out;
+  };
+  EXPECT_EQ(keysOf(doc), keysOf(sample));
+  EXPECT_EQ(doc["dtype"], sample["dtype"]);
+  EXPECT_EQ(keysOf(doc["data"]), keysOf(sample["data"]));
+  EXPECT_EQ(keysOf(doc["data"]["graph"]), keysOf(sample["data"]["graph"]));
+  EXPECT_EQ(doc["data"]["graph"]["dtype"], sample["data"]["graph"]["dtype"]);
+  const json& graph = doc["data"]["graph"]["data"];
+  const json& sample_graph = sample["data"]["graph"]["data"];
+  EXPECT_EQ(keysOf(graph), keysOf(sample_graph));
+  const json& block = graph["node"]["0"]["block"];
+  const json& sample_block = sample_graph["node"]["0"]["block"];
+  EXPECT_EQ(keysOf(block), keysOf(sample_block));
+  EXPECT_EQ(block["dtype"], sample_block["dtype"]);
+  EXPECT_EQ(keysOf(block["data"]), keysOf(sample_block["data"]));
+  EXPECT_TRUE(std::regex_match(block["guid"].get<std::string>(),
+                               std::regex("[0-9a-f]{8}-[0-9a-f]{4}-4[0-9a-f]{3}-[89ab][0-9a-f]{3}-"
+                                          "[0-9a-f]{12}")))
+      << block["guid"];
+  // The caller's additions, and the GUIDs are distinct and reproducible.
+  EXPECT_EQ(doc["data"]["attributes"]["extra"], 1);
+  EXPECT_EQ(graph["node"]["0"]["order"], 2);
+  EXPECT_TRUE(graph["default_node_attributes"].contains("order"));
+  EXPECT_NE(block["guid"], graph["node"]["1"]["block"]["guid"]);
+  EXPECT_EQ(compasAssemblyJson(d, seeded("cubes"))["guid"],
+            compasAssemblyJson(d, seeded("cubes"))["guid"]);
+  extras.node_attributes = {json::object()};
+  EXPECT_THROW(compasAssemblyJson(d, extras), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace baustelle

@@ -39,7 +39,7 @@ struct CompasAssemblyExtras {
   /// Merged into the Assembly's "attributes" (which hold "name": the design's name).
   nlohmann::json attributes = nlohmann::json::object();
   /// Added to the graph's "default_node_attributes" (which hold "block": null, "is_support":
-  /// false, "part": null).
+  /// false, "part": null, "mass": null).
   nlohmann::json node_defaults = nlohmann::json::object();
   /// Empty, or one object per part (design order) merged into its node's attributes.
   std::vector<nlohmann::json> node_attributes;
@@ -51,7 +51,8 @@ struct CompasAssemblyExtras {
 /// part a graph node keyed by compasNodeKeys, with "block" (a "compas_assembly.datastructures/
 /// Block": the part's exact surface, Part::geometry, its vertices at the target pose in world
 /// coordinates, its faces counter-clockwise from outside; a non-convex part's closed mesh, not
-/// its hull), "is_support" (Part::ground) and "part" (the id); one graph edge per pair of parts
+/// its hull), "is_support" (Part::ground), "part" (the id) and "mass" (kg; the importer does not
+/// read it: it computes masses from LoadOptions::density); one graph edge per pair of parts
 /// with an interface (no attributes: the contact polygons are not written). Throws
 /// std::invalid_argument when extras.node_attributes is neither empty nor one object per part.
 nlohmann::json compasAssemblyJson(const Design& design, const CompasAssemblyExtras& extras = {});

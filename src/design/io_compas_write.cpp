@@ -85,7 +85,8 @@ json compasAssemblyJson(const Design& design, const CompasAssemblyExtras& extras
         {"block", compasEnvelope("compas_assembly.datastructures/Block", blockData(design, i),
                                  extras.guid_seed + "/block/" + key)},
         {"is_support", design.parts[i].ground},
-        {"part", design.parts[i].id}};
+        {"part", design.parts[i].id},
+        {"mass", design.parts[i].mass}};
     if (!extras.node_attributes.empty()) attributes.update(extras.node_attributes[i]);
     node[key] = std::move(attributes);
     edge[key] = json::object();
@@ -98,7 +99,8 @@ json compasAssemblyJson(const Design& design, const CompasAssemblyExtras& extras
     adjacency[keys[contact.a]][keys[contact.b]] = nullptr;
     adjacency[keys[contact.b]][keys[contact.a]] = nullptr;
   }
-  json node_defaults = {{"block", nullptr}, {"is_support", false}, {"part", nullptr}};
+  json node_defaults = {
+      {"block", nullptr}, {"is_support", false}, {"part", nullptr}, {"mass", nullptr}};
   node_defaults.update(extras.node_defaults);
   json graph = {{"attributes", {{"name", "Graph"}}},
                 {"default_node_attributes", std::move(node_defaults)},

@@ -80,6 +80,39 @@ for trajectory in trajectories:
 EOF
 fi
 
+# Designs read from COMPAS (compas_cra's cubes, and concave-long's two interlocking non-convex
+# blocks, of which the planner places one): planned in about a second each, exported, their
+# blocks keep the file's keys and vertices (the non-convex ones as their closed mesh, face for
+# face), and a block the plan does not place has no order.
+for sample in cubes concave-long; do
+  cp "$SRC/tests/data/compas/$sample.json" "$TMP/$sample.json"
+  # Exit code 1 when not every block is placed; the plan is written either way.
+  (cd "$TMP" && "$BIN" plan --design "$sample.json" --out "$sample.plan.json" --no-progress \
+    >"$sample.log" 2>&1)
+  [[ -s $TMP/$sample.plan.json ]] || fail "plan $sample: $(tail -3 "$TMP/$sample.log")"
+  expect_exit 0 "written" -- "$BIN" export "$TMP/$sample.plan.json" --design "$TMP/$sample.json" \
+    --compas "$TMP/$sample.compas.json"
+  command -v python3 >/dev/null || continue
+  python3 - "$TMP/$sample.json" "$TMP/$sample.compas.json" "$TMP/$sample.plan.json" <<'PY' ||
+import json, sys
+
+original, exported, plan = (json.load(open(f)) for f in sys.argv[1:])
+nodes = exported["data"]["graph"]["data"]["node"]
+source = original["data"]["graph"]["data"]["node"]
+assert sorted(nodes) == sorted(source), (sorted(nodes), sorted(source))
+placed = [p["part"] for p in plan["placements"]]
+for key, node in nodes.items():
+    a = [(v["x"], v["y"], v["z"]) for v in source[key]["block"]["data"]["vertex"].values()]
+    b = [(v["x"], v["y"], v["z"]) for v in node["block"]["data"]["vertex"].values()]
+    near = lambda p, q: min(max(abs(x - y) for x, y in zip(p, r)) for r in q)
+    assert max(max(near(p, b) for p in a), max(near(p, a) for p in b)) <= 1e-9, key
+    assert len(node["block"]["data"]["face"]) == len(source[key]["block"]["data"]["face"]), key
+    assert node["part"] == key
+    assert node["order"] == (placed.index(key) if key in placed else None), key
+PY
+    fail "$sample: the export does not keep the file's blocks"
+done
+
 # Bad input: one line naming the file (or the option) and the problem, exit code 2.
 expect_exit 2 "give --frames FILE, --compas FILE or both" -- "$BIN" export "$P"
 expect_exit 2 "missing.json: cannot read" -- "$BIN" export "$TMP/missing.json" --compas "$TMP/x.json"

@@ -80,6 +80,7 @@ TEST(CompasWrite, GeneratedDesignsAreKeyedByIndexWithTheirIdsAsAttributes) {
   ASSERT_GT(n, 2);
   ASSERT_EQ(static_cast<int>(node.size()), n);
   EXPECT_EQ(node["0"]["part"], wall.parts[0].id);
+  EXPECT_EQ(node["0"]["mass"], wall.parts[0].mass);
   EXPECT_EQ(node[std::to_string(n - 1)]["part"], wall.parts[n - 1].id);
   EXPECT_EQ(doc["data"]["graph"]["data"]["max_node"], n - 1);
   // Two bricks side by side touch: an edge between them, and adjacency both ways.

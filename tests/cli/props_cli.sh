@@ -31,6 +31,15 @@ jq '.props[0].top[2] -= 0.05' "$P" >"$TMP/low.json"
 expect_exit 1 "prop +S1, P[0-9]+: prop S1 cannot stand there: its head is [0-9.]+ mm from" -- \
   "$BIN" verify "$TMP/low.json"
 
+# Back to COMPAS (export --compas): every prop of the plan is a node attribute of its part.
+expect_exit 0 "written" -- "$BIN" export "$P" --compas "$TMP/arch.compas.json"
+jq -e --slurpfile plan "$P" '
+  [.data.graph.data.node[] | .part as $p | .props[] | {id, part: $p, top, installed_before,
+   removed_after, t_installed, t_removed}] | sort_by(.id) ==
+  ($plan[0].props | map({id, part, top, installed_before, removed_after, t_installed,
+   t_removed}) | sort_by(.id))' "$TMP/arch.compas.json" >/dev/null ||
+  fail "the COMPAS export's props: $(jq -c '[.data.graph.data.node[].props]' "$TMP/arch.compas.json" | head -c 400)"
+
 # Ranking only (the default): no props, and the plan claims nothing (the states are
 # information).
 "$BIN" -q plan --generate arch --param thickness=0.6 --seed 1 --out "$TMP/rank.json" --no-progress \

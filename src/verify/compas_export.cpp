@@ -185,22 +185,29 @@ std::vector<PlanPhase> planPhases(const PlanContext& c) {
     if (s.begin < 0 || s.end < s.begin)
       throw InputError(c.file, fmt::format("/subgoals/{}/{}", i, s.begin < 0 ? "t_begin" : "t_end"),
                        "is not a sample time of the trajectory after the subgoal's start");
-    const std::vector<std::string> actions = skeletonActions(c.plan.subgoals[i].skeleton);
-    const int count = static_cast<int>(actions.size());
-    if (n_t > 0 && count > 0 && s.end - s.begin == count * n_t) {
-      for (int k = 0; k < count; ++k)
-        out.push_back({static_cast<int>(i), k, "(" + actions[k] + ")",
-                       actionPart(c.design, actions[k]), s.begin + k * n_t,
-                       s.begin + (k + 1) * n_t});
-      continue;
-    }
-    // Not on P_full's grid: split where a robot takes or leaves a part.
+    // Where a robot takes or leaves a part: every action ends at one of these but liftUp.
     std::set<int> cuts = {s.begin, s.end};
     for (const PlanGrasp& g : c.grasps)
       for (const int sample : {g.begin, g.end})
         if (sample > s.begin && sample < s.end) cuts.insert(sample);
     for (const PlanPlacement& pl : c.placements)
       if (pl.sample > s.begin && pl.sample < s.end) cuts.insert(pl.sample);
+    // P_full's grid: the same number of samples an action (options.n_t; plans without it,
+    // such as the test fixtures, by division), with every cut on it.
+    const std::vector<std::string> actions = skeletonActions(c.plan.subgoals[i].skeleton);
+    const int count = static_cast<int>(actions.size());
+    const int span = s.end - s.begin;
+    const int per = n_t > 0 ? n_t : (count > 0 && span % count == 0 ? span / count : 0);
+    const bool on_grid =
+        per > 0 && span == count * per &&
+        std::all_of(cuts.begin(), cuts.end(), [&](int cut) { return (cut - s.begin) % per == 0; });
+    if (on_grid) {
+      for (int k = 0; k < count; ++k)
+        out.push_back({static_cast<int>(i), k, "(" + actions[k] + ")",
+                       actionPart(c.design, actions[k]), s.begin + k * per,
+                       s.begin + (k + 1) * per});
+      continue;
+    }
     int k = 0;
     for (auto it = cuts.begin(); std::next(it) != cuts.end(); ++it)
       out.push_back({static_cast<int>(i), k++, "", -1, *it, *std::next(it)});

@@ -28,11 +28,12 @@ struct PlanPhase {
   int begin = 0, end = 0;
 };
 
-/// The phases of every subgoal in order. A subgoal of A actions and A * n_t samples (n_t the
-/// plan's options.n_t: P_full's slices per phase, which the planner keeps when it retimes) splits
-/// into its actions, n_t samples each; any other is split at its switch samples (grasp ends,
-/// placements), its phases then unnamed. Throws InputError(plan file, "/subgoals/i/t_begin",
-/// ...) when a subgoal's span is not made of sample times.
+/// The phases of every subgoal in order. A subgoal of A actions splits into its actions when its
+/// samples are P_full's grid: n_t samples an action (the plan's options.n_t, the slices per
+/// phase, which the planner keeps when it retimes; without that option span / A), with every
+/// grasp end and placement inside it on the grid. Any other subgoal is split at those switch
+/// samples, its phases then unnamed. Throws InputError(plan file, "/subgoals/i/t_begin", ...)
+/// when a subgoal's span is not made of sample times.
 std::vector<PlanPhase> planPhases(const PlanContext& plan);
 
 /// The document (file comment; layout in docs/plan-format.md). Throws InputError(plan file,

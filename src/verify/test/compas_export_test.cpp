@@ -11,6 +11,7 @@
 #include "core/error.hpp"
 #include "design/io.hpp"
 #include "design/io_compas.hpp"
+#include "plan_fixture.hpp"
 
 namespace baustelle::verify {
 namespace {
@@ -63,6 +64,28 @@ TEST(ExportCompas, ReadsBackAsTheDesignWithThePlansOrderAndSteps) {
   }
   EXPECT_EQ(doc["dtype"], "compas_assembly.datastructures/Assembly");
   EXPECT_EQ(doc["data"]["attributes"]["baustelle"]["design"]["hash"], c.plan.header.design.hash);
+}
+
+// The whole pavilion (376 cassettes, two of them placed by the fixture's plan): every block
+// reads back with its vertices and ground flag; the two placed ones have their order.
+TEST(ExportCompas, ThePavilionFixtureReadsBackBlockForBlock) {
+  const PlanContext c =
+      planFromJson(test::pavilionPlan(), "fixture.plan.json", "", test::dataDir());
+  const json doc = written(c);
+  const Design back = parseDesign(doc.dump(), "pavilion.compas.json");
+  ASSERT_EQ(back.size(), 376);
+  for (int i = 0; i < c.numParts(); ++i) {
+    const std::vector<Vec3> read = back.worldVertices(i);
+    for (const Vec3& v : c.design.worldVertices(i)) EXPECT_LE(nearestVertex(v, read), 1e-9) << i;
+    EXPECT_EQ(back.parts[i].ground, c.design.parts[i].ground) << i;
+  }
+  const json& node = doc["data"]["graph"]["data"]["node"];
+  const std::vector<std::string> keys = compasNodeKeys(c.design);
+  EXPECT_EQ(node[keys[c.design.indexOf("P364")]]["order"], 0);
+  EXPECT_EQ(node[keys[c.design.indexOf("P347")]]["order"], 1);
+  EXPECT_TRUE(node[keys[c.design.indexOf("P000")]]["order"].is_null());
+  // Its plan has no options.n_t: the 80 samples of a subgoal are its four actions still.
+  EXPECT_EQ(doc["data"]["attributes"]["trajectories"].size(), 16u);
 }
 
 TEST(ExportCompas, OneJointTrajectoryPerRobotAndPhaseWithThePlansSamples) {
@@ -157,15 +180,31 @@ TEST(ExportCompas, PropsBecomeTheirPartsNodeAttributes) {
 TEST(ExportCompas, SubgoalsOffTheSliceGridSplitAtTheirSwitchSamples) {
   PlanContext c = wallPlan();
   c.plan.header.options["n_t"] = 7;  // 80 samples a subgoal are not 4 actions x 7 slices
-  const std::vector<PlanPhase> phases = planPhases(c);
+  std::vector<PlanPhase> phases = planPhases(c);
   // Each subgoal: pick (crane takes the brick), handover, place: three unnamed phases.
   ASSERT_EQ(phases.size(), 9u);
   EXPECT_EQ(phases[0].action, "");
+  EXPECT_EQ(phases[0].part, -1);
   EXPECT_EQ(phases[0].begin, 0);
   EXPECT_EQ(phases[0].end, 20);
   EXPECT_EQ(phases[1].end, 60);
   EXPECT_EQ(phases[2].end, 80);
   EXPECT_EQ(phases.back().end, c.numSamples() - 1);
+
+  // Without the option (the test fixtures' plans) the grid is the span by the actions.
+  c.plan.header.options.erase("n_t");
+  phases = planPhases(c);
+  ASSERT_EQ(phases.size(), 12u);
+  EXPECT_EQ(phases[2].action, "(handover mobile P000 crane)");
+  EXPECT_EQ(phases[2].end, 60);
+  // A grasp that ends off the grid: that subgoal splits at its switches, the others by action.
+  c.grasps[0].end = 41;
+  c.grasps[1].begin = 41;
+  phases = planPhases(c);
+  ASSERT_EQ(phases.size(), 11u);
+  EXPECT_EQ(phases[1].action, "");
+  EXPECT_EQ(phases[1].end, 41);
+  EXPECT_EQ(phases[3].action, "(pick crane P001)");
 }
 
 }  // namespace

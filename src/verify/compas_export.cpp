@@ -185,6 +185,13 @@ std::vector<PlanPhase> planPhases(const PlanContext& c) {
     if (s.begin < 0 || s.end < s.begin)
       throw InputError(c.file, fmt::format("/subgoals/{}/{}", i, s.begin < 0 ? "t_begin" : "t_end"),
                        "is not a sample time of the trajectory after the subgoal's start");
+    // A Duration from the phase's start is not negative: the times may not go back.
+    for (int k = s.begin + 1; k <= s.end; ++k)
+      if (c.t[k] < c.t[k - 1])
+        throw InputError(c.file, fmt::format("/trajectory/t/{}", k),
+                         fmt::format("{} s is before the sample before it ({} s): a trajectory's "
+                                     "times increase",
+                                     c.t[k], c.t[k - 1]));
     // Where a robot takes or leaves a part: every action ends at one of these but liftUp.
     std::set<int> cuts = {s.begin, s.end};
     for (const PlanGrasp& g : c.grasps)

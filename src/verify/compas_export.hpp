@@ -33,7 +33,8 @@ struct PlanPhase {
 /// phase, which the planner keeps when it retimes; without that option span / A), with every
 /// grasp end and placement inside it on the grid. Any other subgoal is split at those switch
 /// samples, its phases then unnamed. Throws InputError(plan file, "/subgoals/i/t_begin", ...)
-/// when a subgoal's span is not made of sample times.
+/// when a subgoal's span is not made of sample times, InputError(plan file, "/trajectory/t/k",
+/// ...) when a time within one is before the one before it.
 std::vector<PlanPhase> planPhases(const PlanContext& plan);
 
 /// The document (file comment; layout in docs/plan-format.md). Throws InputError(plan file,

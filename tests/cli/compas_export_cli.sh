@@ -125,6 +125,9 @@ expect_exit 2 "no_t.json: /trajectory: missing key \"t\"" -- \
 "$BIN" generate wall --param bricks=2 --param courses=1 --out "$TMP/other.json" >/dev/null ||
   fail "generate wall"
 expect_exit 2 "plan.json: /design/hash" -- "$BIN" export "$P" --design "$TMP/other.json" --compas "$TMP/x.json"
+jq '.trajectory.t[50] = .trajectory.t[48]' "$P" >"$TMP/back.json"
+expect_exit 2 "back.json: /trajectory/t/50: .* s is before the sample before it" -- \
+  "$BIN" export "$TMP/back.json" --compas "$TMP/x.json"
 expect_exit 2 "cannot write" -- "$BIN" export "$P" --compas "$TMP/no/such/folder/x.json"
 expect_exit 2 "cannot write" -- "$BIN" export "$P" --compas "$TMP"
 [[ -e $TMP/x.json ]] && fail "a refused export wrote its output"

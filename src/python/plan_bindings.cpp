@@ -19,6 +19,7 @@
 #include "plan/plan_io.hpp"
 #include "planner/statistics.hpp"
 #include "python/common.hpp"
+#include "verify/compas_export.hpp"
 #include "verify/frames.hpp"
 #include "verify/verify.hpp"
 
@@ -327,6 +328,15 @@ void bindPlans(py::module_& m) {
                 path, [&](std::ostream& out) { verify::writeFrames(context, args.options, out); });
           },
           py::arg("path"), py::arg("argv"))
+      .def(
+          "_export_compas",
+          [](const PyPlan& p, const std::string& path) {
+            requireWritable(path);
+            py::gil_scoped_release release;
+            const verify::PlanContext context = contextOf(p);
+            writeFileAtomically(path, verify::exportCompas(context).dump() + "\n");
+          },
+          py::arg("path"))
       .def("__repr__", [](const PyPlan& p) {
         return fmt::format(
             "<baustelle.Plan of {} ({}, {}/{} parts, {} samples)>", p.design.design->name,

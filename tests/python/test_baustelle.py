@@ -86,6 +86,14 @@ def test_verify_and_export(py_plan, tmp_path):
         p.verify(design="other.json")
     p.export_frames(tmp_path / "frames.json", stride=5)
     assert json.loads(tmp_path.joinpath("frames.json").read_text())["format"] == "baustelle-frames"
+    p.export_compas(tmp_path / "plan.compas.json")
+    doc = json.loads(tmp_path.joinpath("plan.compas.json").read_text())
+    assert doc["dtype"] == "compas_assembly.datastructures/Assembly"
+    nodes = doc["data"]["graph"]["data"]["node"]
+    assert sorted(node["order"] for node in nodes.values()) == list(range(10))
+    trajectories = doc["data"]["attributes"]["trajectories"]
+    assert {t["dtype"] for t in trajectories} == {"compas_fab.robots/JointTrajectory"}
+    assert trajectories[0]["data"]["joint_names"] == list(p.robots["crane"].joints)
 
 
 def interrupted_plan(**options):

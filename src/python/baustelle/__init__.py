@@ -200,6 +200,13 @@ def _export_frames(self: Plan, path, **options) -> None:
     self._export_frames(_os.fspath(path), _flags(_core._export_flags(), "export_frames", options))
 
 
+def _export_compas(self: Plan, path) -> None:
+    """``baustelle export PLAN --compas path``: the assembly with the placement order, steps and
+    props as node attributes and the robots' compas_fab JointTrajectories, for compas.json_load
+    (docs/plan-format.md "COMPAS export")."""
+    self._export_compas(_os.fspath(path))
+
+
 def _plan_verify(self: Plan, **options) -> VerifyReport:
     return verify(self, **options)
 
@@ -210,5 +217,6 @@ def _to_dict(self: Plan) -> dict:
 
 
 Plan.export_frames = _export_frames
+Plan.export_compas = _export_compas
 Plan.verify = _plan_verify
 Plan.to_dict = _to_dict

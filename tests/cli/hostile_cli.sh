@@ -129,6 +129,7 @@ for f in "${inputs[@]}"; do
   hostile verify "$f"
   hostile verify "$P" --design "$f"
   hostile export "$f" --frames "$TMP/frames.json"
+  hostile export "$f" --compas "$TMP/compas.json"
   hostile report "$f" --out "$TMP/report"
   hostile report "$P" --frames "$f" --out "$TMP/report"
   hostile report "$P" --design "$f" --out "$TMP/report"
@@ -140,6 +141,7 @@ for f in "${outputs[@]}"; do
   hostile -q plan --generate wall --param bricks=1 --param courses=1 --no-progress --out "$f"
   hostile verify "$P" --json "$f"
   hostile export "$P" --frames "$f"
+  hostile export "$P" --compas "$f"
   hostile report "$P" --out "$f"
 done
 for f in ../../../../../dev/zero /dev/zero robots/../../../../../../etc/passwd; do
@@ -177,6 +179,7 @@ for p in "$TMP"/{design_file,crane_urdf,abs_urdf,no_placements,nosuch,tractor,q_
   hostile verify "$p"
   hostile verify "$p" --partial --no-stability
   hostile export "$p" --frames "$TMP/frames.json"
+  hostile export "$p" --compas "$TMP/compas.json"
   hostile report "$p" --out "$TMP/report"
   hostile picture "$D" --plan "$p" --out "$TMP/pic.svg"
   hostile stability "$D" --order "$p"

@@ -6,7 +6,6 @@
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
-#include <regex>
 #include <set>
 #include <string>
 
@@ -34,6 +33,19 @@ double vertexSetDistance(const Design& a, int i, const Design& b, int j) {
     return worst;
   };
   return std::max(oneWay(va, vb), oneWay(vb, va));
+}
+
+// "xxxxxxxx-xxxx-4xxx-yxxx-xxxxxxxxxxxx", lower-case hex, y one of 8, 9, a, b (a version 4 UUID;
+// no std::regex: GCC 12 warns inside it under the sanitizers).
+bool isGuid(const std::string& s) {
+  if (s.size() != 36) return false;
+  for (std::size_t i = 0; i < s.size(); ++i) {
+    const bool dash = i == 8 || i == 13 || i == 18 || i == 23;
+    const char c = s[i];
+    if (dash != (c == '-')) return false;
+    if (!dash && !((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) return false;
+  }
+  return s[14] == '4' && std::string("89ab").find(s[19]) != std::string::npos;
 }
 
 CompasAssemblyExtras seeded(const std::string& seed) {
@@ -117,10 +129,7 @@ TEST(CompasWrite, EnvelopesMirrorTheSamples) {
   EXPECT_EQ(keysOf(block), keysOf(sample_block));
   EXPECT_EQ(block["dtype"], sample_block["dtype"]);
   EXPECT_EQ(keysOf(block["data"]), keysOf(sample_block["data"]));
-  EXPECT_TRUE(std::regex_match(block["guid"].get<std::string>(),
-                               std::regex("[0-9a-f]{8}-[0-9a-f]{4}-4[0-9a-f]{3}-[89ab][0-9a-f]{3}-"
-                                          "[0-9a-f]{12}")))
-      << block["guid"];
+  EXPECT_TRUE(isGuid(block["guid"].get<std::string>())) << block["guid"];
   // The caller's additions, and the GUIDs are distinct and reproducible.
   EXPECT_EQ(doc["data"]["attributes"]["extra"], 1);
   EXPECT_EQ(graph["node"]["0"]["order"], 2);
@@ -130,6 +139,8 @@ TEST(CompasWrite, EnvelopesMirrorTheSamples) {
             compasAssemblyJson(d, seeded("cubes"))["guid"]);
   extras.node_attributes = {json::object()};
   EXPECT_THROW(compasAssemblyJson(d, extras), std::invalid_argument);
+  EXPECT_FALSE(isGuid("086b35ee-05bc-32b2-9fae-032a6802a87f"));  // version 3
+  EXPECT_TRUE(isGuid(sample_block["guid"].get<std::string>()));
 }
 
 }  // namespace

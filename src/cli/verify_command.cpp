@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <stdexcept>
 #include <string>
 
@@ -157,9 +158,15 @@ void addExport(CLI::App& app, int* exit_code) {
       if (a->frames.empty() && a->compas.empty())
         throw std::invalid_argument(
             "export: give --frames FILE, --compas FILE or both (see --help)");
+      if (a->frames.empty() && (cmd->count("--stride") > 0 || cmd->count("--only-moving") > 0))
+        throw std::invalid_argument(
+            "export: --stride and --only-moving shape the frames: give --frames FILE (see --help)");
       for (const std::string* out : {&a->frames, &a->compas})
         if (!out->empty()) requireWritable(*out);
       const verify::PlanContext plan = verify::loadPlan(a->plan, a->design, dataDir());
+      // Made first: a plan it refuses leaves no output at all.
+      std::optional<nlohmann::json> compas;
+      if (!a->compas.empty()) compas = verify::exportCompas(plan);
       if (!a->frames.empty()) {
         // Streamed: the pavilion's full export is too big for a JSON tree.
         writeFileAtomically(a->frames,
@@ -168,12 +175,11 @@ void addExport(CLI::App& app, int* exit_code) {
                     plan.numSamples(), a->options.stride,
                     a->options.only_moving ? ", only moving" : "");
       }
-      if (!a->compas.empty()) {
-        const nlohmann::json doc = verify::exportCompas(plan);
-        writeFileAtomically(a->compas, doc.dump() + "\n");
+      if (compas) {
+        writeFileAtomically(a->compas, compas->dump() + "\n");
         std::printf("%s: COMPAS assembly of %d blocks, %zu joint trajectories written\n",
                     a->compas.c_str(), plan.numParts(),
-                    doc["data"]["attributes"]["trajectories"].size());
+                    (*compas)["data"]["attributes"]["trajectories"].size());
       }
       return kOk;
     });

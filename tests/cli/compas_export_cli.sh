@@ -115,6 +115,8 @@ done
 
 # Bad input: one line naming the file (or the option) and the problem, exit code 2.
 expect_exit 2 "give --frames FILE, --compas FILE or both" -- "$BIN" export "$P"
+expect_exit 2 "--stride and --only-moving shape the frames" -- \
+  "$BIN" export "$P" --compas "$TMP/x.json" --stride 5
 expect_exit 2 "missing.json: cannot read" -- "$BIN" export "$TMP/missing.json" --compas "$TMP/x.json"
 echo '{"format": "baustelle-plan", "version": 1,' >"$TMP/broken.json"
 expect_exit 2 "broken.json: line 1, column [0-9]+: invalid JSON" -- \
@@ -127,7 +129,8 @@ expect_exit 2 "no_t.json: /trajectory: missing key \"t\"" -- \
 expect_exit 2 "plan.json: /design/hash" -- "$BIN" export "$P" --design "$TMP/other.json" --compas "$TMP/x.json"
 jq '.trajectory.t[50] = .trajectory.t[48]' "$P" >"$TMP/back.json"
 expect_exit 2 "back.json: /trajectory/t/50: .* s is before the sample before it" -- \
-  "$BIN" export "$TMP/back.json" --compas "$TMP/x.json"
+  "$BIN" export "$TMP/back.json" --compas "$TMP/x.json" --frames "$TMP/y.json"
+[[ -e $TMP/y.json ]] && fail "a plan the COMPAS export refuses left its frames written"
 expect_exit 2 "cannot write" -- "$BIN" export "$P" --compas "$TMP/no/such/folder/x.json"
 expect_exit 2 "cannot write" -- "$BIN" export "$P" --compas "$TMP"
 [[ -e $TMP/x.json ]] && fail "a refused export wrote its output"

@@ -104,12 +104,43 @@ void rankCandidates(std::vector<Candidate>& all, int n_h, int min_candidates, do
     if (x.known_failing != y.known_failing) return !x.known_failing;
     if (x.deferred != y.deferred) return !x.deferred;
     if (x.in_prefix != y.in_prefix) return x.in_prefix;
-    if (x.new_props.size() != y.new_props.size()) return x.new_props.size() < y.new_props.size();
     if (x.psi != y.psi) return x.psi < y.psi;
     return x.order < y.order;
   });
   if (n_h > 1 && all.size() > static_cast<std::size_t>(max_candidates))
     all.resize(static_cast<std::size_t>(max_candidates));
+}
+
+CertifiedOrder::CertifiedOrder(std::vector<Candidate>& ranked,
+                               std::function<bool(Candidate&)> certify)
+    : all_(ranked), certify_(std::move(certify)) {}
+
+bool CertifiedOrder::sameTier(const Candidate& a, const Candidate& b) const {
+  return a.known_failing == b.known_failing && a.deferred == b.deferred &&
+         a.in_prefix == b.in_prefix;
+}
+
+Candidate* CertifiedOrder::next() {
+  for (;;) {
+    // The best admitted one: fewest new props, then rank (admitted_ is in rank order).
+    auto best = std::min_element(admitted_.begin(), admitted_.end(), [&](auto x, auto y) {
+      return all_[x].new_props.size() < all_[y].new_props.size();
+    });
+    if (best != admitted_.end() && (all_[*best].new_props.empty() || cursor_ == tier_end_)) {
+      Candidate* out = &all_[*best];
+      admitted_.erase(best);
+      return out;
+    }
+    if (cursor_ < tier_end_) {
+      ++certified_;
+      if (certify_(all_[cursor_])) admitted_.push_back(cursor_);
+      ++cursor_;
+      continue;
+    }
+    if (tier_end_ == all_.size()) return nullptr;
+    while (++tier_end_ < all_.size() && sameTier(all_[tier_end_], all_[cursor_])) {
+    }
+  }
 }
 
 }  // namespace baustelle::planner

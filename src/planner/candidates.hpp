@@ -4,6 +4,7 @@
 // collected, psi ranks them, and parts whose bounds failed recently wait.
 
 #include <cstddef>
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -71,9 +72,35 @@ std::size_t epsilonPrefix(std::span<const Candidate> all, int min_candidates, do
 
 /// The order in which candidates meet the geometric bounds: B' first (at n_h > 1 only B', at
 /// most max_candidates of it; at n_h = 1 every candidate, so that no buildable part is missed),
-/// ranked by the number of new props, then psi, then breadth-first order; deferred candidates
-/// after those, and candidates with a waiting part after all others.
+/// ranked by psi, then breadth-first order; deferred candidates after those, and candidates with
+/// a waiting part after all others. Under --stability certify, CertifiedOrder then puts the
+/// fewest new props first within each of these tiers.
 void rankCandidates(std::vector<Candidate>& all, int n_h, int min_candidates, double epsilon,
                     int max_candidates);
+
+/// The order of evaluation under --stability certify: rankCandidates' order without the
+/// inadmissible candidates (a state that no props make stand), the fewest new props first within
+/// each tier (same known_failing, deferred and in_prefix), each candidate certified only when
+/// the order depends on it. Within a tier `ranked` is in (psi, breadth-first) order, so a
+/// certified candidate that needs no new prop precedes every candidate behind it and is handed
+/// out at once: when the state stands, one check a subgoal instead of one a candidate. One that
+/// needs props waits until its tier is certified to the end. The candidates handed out, and their
+/// order, are those of certifying all first (a test checks it).
+class CertifiedOrder {
+ public:
+  /// certify(c): whether c is admissible, with c.new_props set.
+  CertifiedOrder(std::vector<Candidate>& ranked, std::function<bool(Candidate&)> certify);
+  /// The next candidate, or nullptr when there is none.
+  Candidate* next();
+  int certified() const { return certified_; }
+
+ private:
+  bool sameTier(const Candidate& a, const Candidate& b) const;
+  std::vector<Candidate>& all_;
+  std::function<bool(Candidate&)> certify_;
+  std::size_t cursor_ = 0, tier_end_ = 0;
+  std::vector<std::size_t> admitted_;  ///< certified, not handed out, all before cursor_
+  int certified_ = 0;
+};
 
 }  // namespace baustelle::planner

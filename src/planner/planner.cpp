@@ -173,8 +173,10 @@ class Planner {
     if (shoring_) {
       const ShoringCounts& k = shoring_->counts();
       spdlog::info(
-          "stability: {} equilibrium LPs ({:.1f} s), {} integer programs ({:.1f} s), {} props",
-          k.checks, k.check_seconds, k.programs, k.program_seconds, writer.props().size());
+          "stability: {} equilibrium LPs ({:.1f} s), {} integer programs ({:.1f} s), {} props "
+          "({} removal tries without an LP: the prop carried nothing)",
+          k.checks, k.check_seconds, k.programs, k.program_seconds, writer.props().size(),
+          k.skipped);
     }
     // Cancelled: the file keeps the last committed subgoal (the state a kill leaves).
     if (!result.cancelled) {
@@ -240,11 +242,9 @@ class Planner {
     // One that would leave a neighbour to be slid in sideways under it goes after the others:
     // the neighbour first, when it can be built.
     for (Candidate& c : found.candidates) c.deferred = closesNeighbour(c);
-    // Certified: only a candidate whose every state stands with props (the fewest new ones).
-    if (shoring_) {
-      shoring_->setBase(placed, props_);
-      std::erase_if(found.candidates, [&](Candidate& c) { return !certify(c, placed); });
-    }
+    // Certified: attempt() takes only candidates whose every state stands with props, the
+    // fewest new ones first (CertifiedOrder), from this base.
+    if (shoring_) shoring_->setBase(placed, props_);
     komo::Bound* stab = rankBound(hierarchy_);
     for (Candidate& c : found.candidates) {
       if (stab != nullptr) {
@@ -336,19 +336,31 @@ class Planner {
   Attempt attempt(int subgoal, int n_h, SubgoalCounts& counts) {
     Attempt a;
     const Stopwatch logic;
-    const std::vector<Candidate> all = rankedCandidates(subgoal, n_h, a.candidates);
+    std::vector<Candidate> all = rankedCandidates(subgoal, n_h, a.candidates);
     counts.seconds[static_cast<int>(BoundKind::kStab)] += logic.seconds();
 
     const std::vector<int> placed = placedList();
+    CertifiedOrder lazy(all, [&](Candidate& c) {
+      const Stopwatch clock;
+      const bool ok = certify(c, placed);
+      counts.seconds[static_cast<int>(BoundKind::kStab)] += clock.seconds();
+      return ok;
+    });
+    const auto nextCandidate = [&](std::size_t c) -> const Candidate* {
+      if (shoring_) return lazy.next();
+      return c < all.size() ? &all[c] : nullptr;
+    };
     komo::StartState start{last_crane_, last_mobile_};
     start.mobile_released = !placed.empty();
     start.release_direction = last_release_;
-    for (std::size_t c = 0; c < all.size(); ++c) {
+    for (std::size_t c = 0;; ++c) {
       if (isCancelled()) {
         a.cancelled = true;
         return a;
       }
-      const Candidate& cand = all[c];
+      const Candidate* next = nextCandidate(c);
+      if (next == nullptr) break;
+      const Candidate& cand = *next;
       ++a.candidates.evaluated;
       std::seed_seq seq_seed{static_cast<std::uint32_t>(seed_),
                              static_cast<std::uint32_t>(seed_ >> 32),

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <map>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 
 #include <fmt/format.h>
@@ -84,6 +85,7 @@ struct EquilibriumSolver::Impl {
   std::vector<int> iface_begin, iface_end, iface_cap_row;
   std::map<int, PointSupport> supports;  ///< by id: every support with a column
   std::map<int, int> support_column;     ///< by id
+  std::vector<int> cut_columns;          ///< support columns the last applySupports bounded
   LinearProgram lp;
   ClpHandle clp;
   bool solved_once = false;
@@ -372,7 +374,8 @@ struct EquilibriumSolver::Impl {
 
   // Appends the rows and columns of the new state to the mirror and to CLP, with a primal
   // feasible basis: the new free parts hold their loads with basic props.
-  void extend(std::span<const int> parts, const std::vector<char>& fx) {
+  // Returns whether it added anything.
+  bool extend(std::span<const int> parts, const std::vector<char>& fx) {
     const std::vector<double> x_old(clp->primalColumnSolution(),
                                     clp->primalColumnSolution() + lp.numCols());
     std::vector<int> newly_present, newly_free;
@@ -384,6 +387,7 @@ struct EquilibriumSolver::Impl {
         newly_free.push_back(p);
       }
     }
+    if (newly_present.empty() && newly_free.empty()) return false;
     for (int p : newly_present) {
       present[p] = 1;
       state.push_back(p);
@@ -503,13 +507,16 @@ struct EquilibriumSolver::Impl {
         clp->primalColumnSolution()[col] = std::abs(needed);
       }
     }
+    return true;
   }
 
   // Gives the state exactly the requested supports under free parts: new ones get a column at
   // zero (nonbasic: the basis stays primal feasible), the others' upper bounds become their
   // capacity or 0. A bound cut under a basic column's value leaves the basis primal infeasible;
   // the primal simplex that follows repairs it.
-  void applySupports(std::span<const PointSupport> requested) {
+  // Returns whether it only cut bounds (no support added or given back): the basis then stays
+  // dual feasible.
+  bool applySupports(std::span<const PointSupport> requested) {
     std::map<int, const PointSupport*> wanted;
     for (const PointSupport& s : requested) {
       if (isFree(s.part)) wanted[s.id] = &s;
@@ -538,14 +545,19 @@ struct EquilibriumSolver::Impl {
         clp->primalColumnSolution()[c] = 0.0;
       }
     }
+    bool cut = false, released = lp.numCols() > old_cols;
+    cut_columns.clear();
     for (const auto& [id, c] : support_column) {
       const auto w = wanted.find(id);
       const double upper = w == wanted.end() ? 0.0 : w->second->capacity / f0;
       if (lp.col_upper[c] != upper) {
+        if (upper < lp.col_upper[c]) cut_columns.push_back(c);
+        (upper < lp.col_upper[c] ? cut : released) = true;
         lp.col_upper[c] = upper;
         clp->setColumnUpper(c, upper);
       }
     }
+    return cut && !released;
   }
 
   EquilibriumResult extract(bool warm) const {
@@ -642,6 +654,19 @@ std::vector<int> EquilibriumSolver::checkpointParts() const {
 
 EquilibriumResult EquilibriumSolver::solve(std::span<const int> parts, std::span<const int> fixed,
                                            std::span<const PointSupport> supports) {
+  return *run(parts, fixed, supports, false);
+}
+
+bool EquilibriumSolver::stands(std::span<const int> parts, std::span<const int> fixed,
+                               std::span<const PointSupport> supports) {
+  const std::optional<EquilibriumResult> r = run(parts, fixed, supports, true);
+  return r && r->stands;
+}
+
+std::optional<EquilibriumResult> EquilibriumSolver::run(std::span<const int> parts,
+                                                        std::span<const int> fixed,
+                                                        std::span<const PointSupport> supports,
+                                                        bool verdict_only) {
   const auto t0 = std::chrono::steady_clock::now();
   Impl& im = *impl_;
   std::vector<char> in, fx;
@@ -649,9 +674,35 @@ EquilibriumResult EquilibriumSolver::solve(std::span<const int> parts, std::span
   Impl::checkSupports(supports, model_.size());
   const bool warm = options_.warm_start && im.canExtend(in, fx);
   if (warm) {
-    im.extend(parts, fx);
-    im.applySupports(supports);
-    im.clp->primal();
+    const bool grew = im.extend(parts, fx);
+    // Props taken away from a solved state: the optimal basis stays dual feasible and the dual
+    // simplex repairs it. For a verdict (a removal try, which mostly fails) that took as long
+    // as a cut bound under the primal simplex (thousands of pivots, 0.5 s at 80 parts);
+    // pricing the prop's force instead and staying primal feasible is about twice as fast.
+    const bool only_cut = im.applySupports(supports) && !grew;
+    if (only_cut && verdict_only) {
+      // Stands without them iff they can be unloaded: their bounds given back, each unit of
+      // their force priced as a prop's, the primal simplex goes on from a feasible basis.
+      for (const int c : im.cut_columns) {
+        im.clp->setColumnUpper(c, im.supports.at(im.lp.columns[c].vertex).capacity / im.f0);
+        im.clp->setObjectiveCoefficient(c, im.prop_weight);
+      }
+      im.clp->primal();
+      const double load = im.lp.load_weight > 0 ? im.lp.load_weight : 1.0;
+      const bool stands = im.clp->isProvenOptimal() &&
+                          im.clp->objectiveValue() * im.f0 / load <= options_.tolerance;
+      for (const int c : im.cut_columns) {
+        im.clp->setObjectiveCoefficient(c, 0.0);
+        im.clp->setColumnUpper(c, 0.0);
+      }
+      im.solved_once = stands;  // else no basis for the state without them
+      if (!stands) return std::nullopt;
+      im.clp->primal();
+    } else if (only_cut) {
+      im.clp->dual();
+    } else {
+      im.clp->primal();
+    }
   } else {
     im.buildCold(parts, in, fx, supports);
     im.loadIntoClp();

@@ -1,4 +1,5 @@
 #include "stability/props.hpp"
+#include "core/stopwatch.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -151,7 +152,8 @@ void Shoring::setBase(std::span<const int> parts, std::span<const int> props) {
     solver_.restoreCheckpoint();
   else
     solver_.reset();
-  solver_.solve(parts, {}, supportsOf(props));
+  const Stopwatch clock;
+  const EquilibriumResult r = solver_.solve(parts, {}, supportsOf(props));
   solver_.saveCheckpoint();
 }
 
@@ -163,6 +165,10 @@ EquilibriumResult Shoring::check(std::span<const int> parts, std::span<const int
   std::sort(sorted.begin(), sorted.end());
   if (!base.empty() && std::includes(sorted.begin(), sorted.end(), base.begin(), base.end()))
     solver_.restoreCheckpoint();
+  return solveHere(parts, props);
+}
+
+EquilibriumResult Shoring::solveHere(std::span<const int> parts, std::span<const int> props) {
   const Stopwatch clock;
   EquilibriumResult r = solver_.solve(parts, {}, supportsOf(props));
   ++counts_.checks;
@@ -251,14 +257,35 @@ std::optional<NewProps> Shoring::solveIntegerProgram(std::span<const int> parts,
 
 std::vector<int> Shoring::removable(std::span<const int> parts, std::span<const int> props) {
   std::vector<int> kept(props.begin(), props.end()), out;
+  // A standing solution for the props kept: a prop it does not load comes out without an LP
+  // (the same forces stand without it), the answer the LP would give.
+  // Each try starts from that state (a checkpoint, which the next setBase extends); the LP
+  // decides with the prop's force priced as a prop's (EquilibriumSolver::stands).
+  EquilibriumResult now = check(parts, kept);
+  solver_.saveCheckpoint();
+  const auto loaded = [&](int j) {
+    if (!now.stands) return true;
+    for (const auto& [id, force] : now.support_forces)
+      if (id == j) return force > 0;
+    return false;
+  };
   for (const int j : props) {
     std::vector<int> without;
     for (const int k : kept)
       if (k != j) without.push_back(k);
-    if (check(parts, without).stands) {
-      kept = std::move(without);
-      out.push_back(j);
+    if (!loaded(j)) {
+      ++counts_.skipped;
+    } else {
+      solver_.restoreCheckpoint();
+      const Stopwatch clock;
+      const bool stands = solver_.stands(parts, {}, supportsOf(without));
+      ++counts_.checks;
+      counts_.check_seconds += clock.seconds();
+      if (!stands) continue;
+      now = solveHere(parts, without);  // its forces, for the next prop
     }
+    kept = std::move(without);
+    out.push_back(j);
   }
   return out;
 }

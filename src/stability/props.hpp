@@ -67,6 +67,8 @@ struct NewProps {
 struct ShoringCounts {
   long long checks = 0;    ///< equilibrium LPs (setBase, check, the single-prop tries)
   long long programs = 0;  ///< integer programs
+  /// removal tries answered without an LP: the standing solution did not load the prop
+  long long skipped = 0;
   double check_seconds = 0, program_seconds = 0;
 };
 
@@ -97,6 +99,8 @@ class Shoring {
 
  private:
   std::vector<PointSupport> supportsOf(std::span<const int> props) const;
+  /// check() on from the solver's current state, not from the base.
+  EquilibriumResult solveHere(std::span<const int> parts, std::span<const int> props);
   std::optional<NewProps> solveIntegerProgram(std::span<const int> parts,
                                               std::span<const int> props,
                                               std::span<const int> candidates);

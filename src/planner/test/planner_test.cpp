@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <random>
 
 #include "core/error.hpp"
 #include "komo/bounds.hpp"
@@ -108,6 +109,55 @@ TEST(Ranking, PrefixByPsiThenTheRestWaitingPartsLast) {
   all = withPsi({-1, -1, -1});
   rankCandidates(all, 1, 3, 0.0, 6);
   EXPECT_EQ(orders(all), (std::vector<int>{0, 1, 2}));
+}
+
+// The lazy order of --stability certify against the eager one (certify every ranked candidate,
+// drop the inadmissible, fewest new props first within a tier): the same candidates in the same
+// order, on random cases; and one check when the best-ranked candidate needs no new prop.
+TEST(CertifiedOrder, HandsOutTheEagerOrderAndCertifiesNoMoreThanNeeded) {
+  std::mt19937 rng(7);
+  for (int trial = 0; trial < 300; ++trial) {
+    const int n = 1 + static_cast<int>(rng() % 9);
+    std::vector<Candidate> all;
+    std::vector<int> props_needed(n);
+    std::vector<bool> admissible(n);
+    for (int i = 0; i < n; ++i) {
+      Candidate c;
+      c.order = i;
+      c.psi = static_cast<double>(rng() % 4);  // ties on purpose
+      c.known_failing = rng() % 5 == 0;
+      c.deferred = rng() % 4 == 0;
+      props_needed[i] = static_cast<int>(rng() % 3);
+      admissible[i] = rng() % 6 != 0;
+      all.push_back(c);
+    }
+    const auto certify = [&](Candidate& c) {
+      c.new_props.assign(props_needed[c.order], 0);
+      return static_cast<bool>(admissible[c.order]);
+    };
+    rankCandidates(all, 1, 2, 0.5, 6);
+    // The reference: certify all, drop the inadmissible, fewest new props first in a tier.
+    std::vector<Candidate> eager = all;
+    std::erase_if(eager, [&](Candidate& c) { return !certify(c); });
+    const auto tier = [](const Candidate& c) {
+      return 4 * c.known_failing + 2 * c.deferred + !c.in_prefix;
+    };
+    std::stable_sort(eager.begin(), eager.end(), [&](const Candidate& x, const Candidate& y) {
+      if (tier(x) != tier(y)) return tier(x) < tier(y);
+      return x.new_props.size() < y.new_props.size();
+    });
+    CertifiedOrder lazy(all, certify);
+    std::vector<int> handed;
+    while (const Candidate* c = lazy.next()) handed.push_back(c->order);
+    EXPECT_EQ(handed, orders(eager)) << "trial " << trial;
+    EXPECT_EQ(lazy.certified(), n);
+  }
+  // The first ranked stands as it is: handed out after one check.
+  std::vector<Candidate> all = withPsi({-3, -2, -1});
+  rankCandidates(all, 1, 2, 10, 6);
+  CertifiedOrder lazy(all, [](Candidate& c) { return c.new_props.empty(); });
+  ASSERT_NE(lazy.next(), nullptr);
+  EXPECT_EQ(lazy.certified(), 1);
 }
 
 TEST(Horizon, ShrinksOnFailureAndGrowsAfterTwoSuccesses) {

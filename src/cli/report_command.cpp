@@ -8,6 +8,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <set>
 #include <sstream>
 
 #include "cli/command.hpp"
@@ -20,23 +21,29 @@
 #include "plan/plan_design.hpp"
 #include "plan/plan_io.hpp"
 #include "report/run_report.hpp"
-#include "stability/report.hpp"
 #include "verify/frames.hpp"
 #include "verify/plan.hpp"
+#include "verify/stability_check.hpp"
 
 namespace baustelle::cli {
 
 namespace {
 
-// Per placement step: does the structure of the first k+1 placed parts stand (rigid-block LP)?
-std::vector<std::optional<bool>> stabilityOf(const Design& design, const RunData& run) {
-  std::vector<int> order;
-  for (const plan::Placement& p : run.plan.placements) order.push_back(design.indexOf(p.part));
-  const StabilityModel model = makeStabilityModel(design);
+// Per placement step of the plan file: does the structure stand after it, with the props then
+// standing? The verifier's stability check (verify/stability_check.hpp), so the report and
+// `baustelle verify` give one verdict: a step stands unless the check lists it as unstable.
+// Also counts the check's violations (unstable states of a plan that claims certification,
+// props that cannot stand, props removed too early) for the page's note.
+std::vector<std::optional<bool>> stabilityOf(const verify::PlanContext& context, const RunData& run,
+                                             int* violations) {
+  verify::VerifyOptions options;
+  options.allow_incomplete = true;
+  const verify::StabilityCheck check = verify::checkStability(context, options);
+  std::set<std::string> falls;
+  for (const verify::UnstableStep& u : check.unstable_steps) falls.insert(u.part);
   std::vector<std::optional<bool>> stands;
-  for (const StateReport& r : reportSequence(model, order))
-    stands.emplace_back(r.equilibrium.solved ? std::optional<bool>(r.equilibrium.stands)
-                                             : std::nullopt);
+  for (const plan::Placement& p : run.plan.placements) stands.emplace_back(!falls.count(p.part));
+  *violations = static_cast<int>(check.violations.size());
   return stands;
 }
 
@@ -67,24 +74,28 @@ void addReportCommand(CLI::App& app, int* exit_code) {
              1'000'000'000);
   cmd->add_option("--title", *title, "page title (default: from the design and the runs)");
   cmd->add_flag("--stability", *stability,
-                "check rigid-block equilibrium after every placement of the first plan (shown "
-                "when a part is clicked; one LP per part)");
+                "check after every placement of the first plan whether the structure stands "
+                "with the temporary props then standing, as baustelle verify does (shown when a "
+                "part is clicked; one LP per part)");
   cmd->callback([=] {
     *exit_code = runGuarded([&] {
       std::vector<RunData> runs;
       std::vector<std::unique_ptr<Design>> designs;
       Replay replay;
+      std::optional<verify::PlanContext> context;  // the first plan, as the verifier reads it
       std::string note;
       for (size_t k = 0; k < plans->size(); ++k) {
         const std::string& path = (*plans)[k];
         runs.push_back(runData(plan::readPlanFile(path), path));
         const plan::Plan& plan = runs.back().plan;
+        // The verifier's reading of the plan (design hash and URDFs checked): for its frames,
+        // and for its stability check.
+        if (k == 0 && (frames->empty() || *stability))
+          context = verify::loadPlan(path, *design, dataPath(""));
         if (k == 0 && frames->empty()) {
-          // The verifier's reading of the plan (design hash and URDFs checked) and its frames.
-          const verify::PlanContext context = verify::loadPlan(path, *design, dataPath(""));
-          designs.push_back(std::make_unique<Design>(context.design));
+          designs.push_back(std::make_unique<Design>(context->design));
           replay = replayFromFrames(
-              verify::exportFrames(context, {.stride = *stride, .only_moving = true}), path);
+              verify::exportFrames(*context, {.stride = *stride, .only_moving = true}), path);
         } else {
           // Without the verifier: the robots are not needed, nor is the design's hash checked.
           designs.push_back(
@@ -103,8 +114,13 @@ void addReportCommand(CLI::App& app, int* exit_code) {
       }
       std::vector<const Design*> design_ptrs;
       for (const auto& d : designs) design_ptrs.push_back(d.get());
+      int stability_violations = 0;
       const std::vector<std::optional<bool>> stands =
-          *stability ? stabilityOf(*designs[0], runs[0]) : std::vector<std::optional<bool>>{};
+          *stability ? stabilityOf(*context, runs[0], &stability_violations)
+                     : std::vector<std::optional<bool>>{};
+      if (stability_violations > 0)
+        note = fmt::format("The stability check found {} violation{}: see baustelle verify.",
+                           stability_violations, stability_violations == 1 ? "" : "s");
 
       ReportPage page;
       const RunData& first = runs[0];
@@ -114,6 +130,8 @@ void addReportCommand(CLI::App& app, int* exit_code) {
       page.subtitle = fmt::format("3-D view: {} ({}), {} of {} parts placed{}.", first.file,
                                   first.label, first.plan.placements.size(), designs[0]->size(),
                                   first.plan.status.complete ? "" : " (incomplete plan)");
+      if (const std::string props = propSummary(propTimeline(first.plan)); !props.empty())
+        page.subtitle += fmt::format(" Temporary props: {}.", props);
       page.note = note;
       page.figures = runFigures(runs, design_ptrs);
       comparisonTable(runs, page.table_header, page.table_rows);

@@ -183,6 +183,12 @@ struct PropRecord {
   int removed_after = -1;
   double t_installed = 0;  ///< the trajectory time it stands from (its subgoal's start)
   double t_removed = -1;   ///< the time it stands until (its last subgoal's end); -1 standing
+
+  /// Whether it stands while subgoal `subgoal` is executed: installed before it and not removed
+  /// after an earlier one.
+  bool standsDuring(int subgoal) const {
+    return installed_before <= subgoal && (removed_after < 0 || removed_after >= subgoal);
+  }
 };
 
 /// A part whose bounds failed, as the planner remembers it (planner/failure_memory.hpp).

@@ -1,6 +1,6 @@
 # Reports of designs and runs: the design picture (SVG, plan + oblique view), the run figures
 # (SVG charts, the reference table) and the HTML report with the 3-D viewer (docs/report.md).
-baustelle_module(report DEPS baustelle::core baustelle::plan baustelle::design baustelle::geometry nlohmann_json::nlohmann_json
+baustelle_module(report DEPS baustelle::core baustelle::plan baustelle::design baustelle::geometry baustelle::stability nlohmann_json::nlohmann_json
                              fmt::fmt)
 
 # The viewer (viewer/, TypeScript + three.js) is bundled at build time by scripts/build-viewer.sh

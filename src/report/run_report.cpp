@@ -17,6 +17,7 @@
 #include "geometry/convex.hpp"
 #include "report/design_picture.hpp"
 #include "report/svg_chart.hpp"
+#include "stability/props.hpp"
 
 namespace baustelle {
 
@@ -72,6 +73,27 @@ const std::array<const char*, 5> kBoundNames = {"Logic & P_stab", "P_pose", "P_s
 const std::array<const char*, 5> kBoundColours = {"#8c8c8c", "#0072b2", "#56b4e9", "#e69f00",
                                                   "#d55e00"};
 
+/// The plan's options.prop_radius (planner --prop-radius), else the planner's default.
+double propRadius(const plan::Plan& plan) {
+  const json& o = plan.header.options;
+  const auto it = o.find("prop_radius");
+  return it != o.end() && it->is_number() && it->get<double>() > 0 ? it->get<double>()
+                                                                   : PropOptions{}.radius;
+}
+
+json propsJson(const plan::Plan& plan) {
+  json props = json::array();
+  for (const plan::PropRecord& r : plan.props)
+    props.push_back({{"id", r.id},
+                     {"part", r.part},
+                     {"top", r.top},
+                     {"installed_before", r.installed_before},
+                     {"removed_after", r.removed_after},
+                     {"t_installed", r.t_installed},
+                     {"t_removed", r.t_removed}});
+  return props;
+}
+
 }  // namespace
 
 RunData runData(plan::Plan plan, const std::string& file) {
@@ -88,6 +110,32 @@ RunData runData(plan::Plan plan, const std::string& file) {
                   : std::filesystem::path(file).stem().string();
   run.plan = std::move(plan);
   return run;
+}
+
+PropTimeline propTimeline(const plan::Plan& plan) {
+  PropTimeline out;
+  out.installed = static_cast<int>(plan.props.size());
+  for (const plan::Subgoal& s : plan.subgoals) {
+    const int n = static_cast<int>(
+        std::count_if(plan.props.begin(), plan.props.end(),
+                      [&](const plan::PropRecord& r) { return r.standsDuring(s.index); }));
+    out.subgoal.push_back(s.index);
+    out.standing.push_back(n);
+    out.most_at_once = std::max(out.most_at_once, n);
+  }
+  const double t_end = !plan.trajectory.t.empty() ? plan.trajectory.t.back()
+                       : !plan.subgoals.empty()   ? plan.subgoals.back().t_end
+                                                  : 0.0;
+  for (const plan::PropRecord& r : plan.props)
+    out.prop_hours +=
+        std::max(0.0, (r.removed_after < 0 ? t_end : r.t_removed) - r.t_installed) / 3600;
+  return out;
+}
+
+std::string propSummary(const PropTimeline& props) {
+  if (props.installed == 0) return "";
+  return fmt::format("{} installed, at most {} at once, {:.2f} prop-hours", props.installed,
+                     props.most_at_once, props.prop_hours);
 }
 
 const std::vector<ReferenceRow>& referenceTable() {
@@ -138,6 +186,33 @@ void comparisonTable(const std::vector<RunData>& runs, std::vector<std::string>&
                     fmt::format("{:.1f}", ref.total_h), "h"});
   }
 }
+
+namespace {
+
+/// The props standing per subgoal, a line per run with props (none: no figure).
+std::optional<Figure> propsFigure(const std::vector<RunData>& runs) {
+  std::vector<ChartSeries> props;
+  for (size_t k = 0; k < runs.size(); ++k) {
+    if (runs[k].plan.props.empty()) continue;
+    const PropTimeline t = propTimeline(runs[k].plan);
+    ChartSeries s{runs[k].label,
+                  {t.subgoal.begin(), t.subgoal.end()},
+                  {t.standing.begin(), t.standing.end()},
+                  paletteColour(static_cast<int>(k)),
+                  true};
+    s.markers = true;
+    props.push_back(std::move(s));
+  }
+  if (props.empty()) return std::nullopt;
+  ChartFrame frame{"Temporary props standing", "subgoal", "props"};
+  frame.integer_y = true;
+  return Figure{"props.svg",
+                "Temporary props standing while each subgoal is executed (installed before it, "
+                "not yet removed), over the subgoal index.",
+                lineChartSvg(frame, props)};
+}
+
+}  // namespace
 
 std::vector<Figure> runFigures(const std::vector<RunData>& runs,
                                const std::vector<const Design*>& designs) {
@@ -201,6 +276,7 @@ std::vector<Figure> runFigures(const std::vector<RunData>& runs,
   figures.push_back({"horizon.svg",
                      "Horizon n_h of each committed subgoal over the run (parts placed before it).",
                      lineChartSvg(horizon_frame, horizon)});
+  if (std::optional<Figure> props = propsFigure(runs)) figures.push_back(std::move(*props));
   figures.push_back({"cumulative_time.svg",
                      "Cumulative planning time (wall clock) over parts placed.",
                      lineChartSvg({"Cumulative planning time", "parts placed", "s"}, cumulative)});
@@ -419,6 +495,10 @@ json viewerData(const RunData& run, const Design& design, const Replay& replay,
         p["bound"] = boundName(g->second->bound_used);
       }
       if (s < static_cast<int>(stable.size()) && stable[s]) p["stable"] = *stable[s];
+      json standing = json::array();
+      for (const plan::PropRecord& r : run.plan.props)
+        if (r.standsDuring(placements[s].subgoal)) standing.push_back(r.id);
+      p["props"] = std::move(standing);
     }
     parts.push_back(std::move(p));
   }
@@ -443,7 +523,9 @@ json viewerData(const RunData& run, const Design& design, const Replay& replay,
           {"key_sample", base64(key_sample.data(), key_sample.size() * sizeof(int32_t))},
           {"key_pose", base64(key_pose.data(), key_pose.size() * sizeof(float))},
           {"parts", parts},
-          {"subgoals", subgoals}};
+          {"subgoals", subgoals},
+          {"props", propsJson(run.plan)},
+          {"prop_radius", propRadius(run.plan)}};
 }
 
 void writeReport(const std::string& out_dir, const std::string& template_html,
@@ -475,6 +557,7 @@ void writeReport(const std::string& out_dir, const std::string& template_html,
   };
   section("Placement order", "sequence", true);
   section("Horizon over the run", "horizon", false);
+  section("Temporary props", "props", false);
   section("Time per bound", "bound_time", false);
   section("Cumulative time", "cumulative_time", false);
   section("Restarts and RRT", "shares", false);

@@ -58,6 +58,20 @@ void comparisonTable(const std::vector<RunData>& runs, std::vector<std::string>&
 /// and `baustelle sweep collect`'s table1.svg.
 std::string comparisonTableSvg(const std::vector<RunData>& runs);
 
+/// The temporary props of a plan (docs/plan-format.md, "props") over its subgoals.
+struct PropTimeline {
+  std::vector<int> subgoal;   ///< subgoals[i].index
+  std::vector<int> standing;  ///< props standing while subgoals[i] is executed
+  int installed = 0;          ///< props in the plan
+  int most_at_once = 0;       ///< the largest of standing
+  /// Sum over props of the plan time they stand (a prop never removed: to the plan's end), h.
+  double prop_hours = 0;
+};
+PropTimeline propTimeline(const plan::Plan& plan);
+
+/// "12 installed, at most 5 at once, 3.40 prop-hours"; "" for a plan without props.
+std::string propSummary(const PropTimeline& props);
+
 /// Pose keys of every shape: what the viewer interpolates. A shape's keys are its poses at the
 /// samples where it starts or stops moving (and sample 0), so constant stretches cost nothing.
 struct Replay {
@@ -77,8 +91,10 @@ Replay replayFromFrames(const nlohmann::json& frames, const std::string& frames_
 /// InputError(plan_file, JSON path, problem) for parts that are not in the design.
 Replay replayFromPlan(const plan::Plan& plan, const std::string& plan_file, const Design& design);
 
-/// The viewer's data ("baustelle-viewer-data" v1, viewer/src/data.ts). stable: empty, or per
-/// placement step whether the structure stands after it.
+/// The viewer's data ("baustelle-viewer-data" v1, viewer/src/data.ts): shapes and their pose
+/// keys, parts with their placement, subgoals, and the plan's temporary props (drawn as
+/// cylinders of the plan's options.prop_radius while they stand). stable: empty, or per
+/// placement step (index into run.plan.placements) whether the structure stands after it.
 nlohmann::json viewerData(const RunData& run, const Design& design, const Replay& replay,
                           const std::vector<std::optional<bool>>& stable = {});
 

@@ -169,6 +169,11 @@ std::string lineChartSvg(const ChartFrame& frame, const std::vector<ChartSeries>
         "<polyline class=\"series\" data-name=\"{}\" fill=\"none\" stroke=\"{}\" "
         "stroke-width=\"2\" stroke-linejoin=\"round\" points=\"{}\"/>\n",
         escapeXmlText(s.name), colour, points);
+    for (size_t i = 0; s.markers && i < s.x.size(); ++i)
+      svg += fmt::format(
+          "<circle class=\"point\" data-name=\"{}\" data-x=\"{:g}\" data-y=\"{:g}\" cx=\"{:.1f}\" "
+          "cy=\"{:.1f}\" r=\"3\" fill=\"{}\"/>\n",
+          escapeXmlText(s.name), s.x[i], s.y[i], a.px(s.x[i]), a.py(s.y[i]), colour);
   }
   if (series.size() > 1 || (series.size() == 1 && !series[0].name.empty()))
     svg += legendSvg(frame, names, colours);

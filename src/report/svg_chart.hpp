@@ -24,6 +24,9 @@ struct ChartSeries {
   std::vector<double> x, y;
   std::string colour;  ///< CSS colour; empty: the palette's next
   bool steps = false;  ///< draw as a step function (value holds until the next x)
+  /// A <circle class="point" data-x data-y> at each point, its data values in the attributes
+  /// (for readers of the SVG, such as the tests).
+  bool markers = false;
 };
 
 /// Lines over a shared x axis. Series with mismatched x/y sizes throw std::invalid_argument.

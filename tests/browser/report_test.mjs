@@ -5,9 +5,12 @@
 //   - at the start the later parts are away from their targets, and scrubbing to the end puts
 //     every part at its target pose (compared with the design file, not with the viewer's data),
 //   - clicking a part shows its id, and "jump to part" selects the part and moves the time,
-//   - playing renders frames (the frame rate is reported, not asserted).
-// Writes ARTEFACT_DIR/report.png and ARTEFACT_DIR/metrics.json.
-// Usage: node report_test.mjs REPORT_DIR DESIGN.json ARTEFACT_DIR
+//   - playing renders frames (the frame rate is reported, not asserted),
+//   - given the plan file, its temporary props: at a few times exactly the props the plan says
+//     stand then are drawn, each a cylinder from the ground to its head of the plan's
+//     prop_radius, and the part panel lists the props standing at a part's placement.
+// Writes ARTEFACT_DIR/report.png (and props.png) and ARTEFACT_DIR/metrics.json.
+// Usage: node report_test.mjs REPORT_DIR DESIGN.json ARTEFACT_DIR [PLAN.json]
 import fs from "node:fs";
 import path from "node:path";
 import { createRequire } from "node:module";
@@ -17,13 +20,54 @@ const here = path.dirname(fileURLToPath(import.meta.url));
 const require = createRequire(path.join(here, "../../viewer/package.json"));
 const { chromium } = require("playwright-core");
 
-const [reportDir, designPath, artefactDir] = process.argv.slice(2);
+const [reportDir, designPath, artefactDir, planPath] = process.argv.slice(2);
 const design = JSON.parse(fs.readFileSync(designPath, "utf8"));
 fs.mkdirSync(artefactDir, { recursive: true });
 let failures = 0;
 function check(ok, what) {
   console.log(`${ok ? "ok  " : "FAIL"} ${what}`);
   if (!ok) failures++;
+}
+
+// The plan's props against what the viewer draws, at times chosen from the plan: the middle of
+// the first prop's stand, just before it is installed, just before and at the first removal, the
+// end. A prop stands from t_installed until t_removed (excluded), or to the end.
+async function checkProps(page, frame, plan) {
+  const props = plan.props ?? [];
+  check(props.length > 0, `the plan has ${props.length} props`);
+  if (!props.length) return;
+  const tEnd = plan.trajectory.t[plan.trajectory.t.length - 1];
+  const radius = plan.options.prop_radius ?? 0.05;
+  const stands = (p, t) => t >= p.t_installed && (p.removed_after < 0 || t < p.t_removed);
+  const first = props[0];
+  const removed = props.filter((p) => p.removed_after >= 0).sort((a, b) => a.t_removed - b.t_removed);
+  const times = [(first.t_installed + (first.removed_after >= 0 ? first.t_removed : tEnd)) / 2, tEnd];
+  if (first.t_installed > 0) times.push(first.t_installed - 0.01);
+  if (removed.length) times.push(removed[0].t_removed - 0.01, removed[0].t_removed);
+  for (const [k, t] of times.entries()) {
+    await page.evaluate((x) => window.baustelle.setTime(x), t);
+    await frame();
+    const state = await page.evaluate(() => window.baustelle.props());
+    const want = props.filter((p) => stands(p, t)).map((p) => p.id);
+    const drawn = Object.keys(state).filter((id) => state[id].visible);
+    check(JSON.stringify(drawn.sort()) === JSON.stringify(want.sort()), `t=${t.toFixed(2)} s: props drawn [${drawn}], standing [${want}]`);
+    let worst = 0;
+    for (const p of props) {
+      const s = state[p.id];
+      if (!s) { worst = Infinity; continue; }
+      worst = Math.max(worst, Math.abs(s.x - p.top[0]), Math.abs(s.y - p.top[1]), Math.abs(s.bottom), Math.abs(s.top - p.top[2]), Math.abs(s.radius - radius));
+    }
+    check(worst < 1e-6, `t=${t.toFixed(2)} s: every prop a cylinder from the ground to its head, radius ${radius} (worst ${worst.toExponential(2)} m)`);
+    if (k === 0) await page.screenshot({ path: path.join(artefactDir, "props.png"), fullPage: false });
+  }
+  // The part panel of a part placed while props stand.
+  const held = plan.placements.find((pl) => props.some((p) => p.part === pl.part));
+  const want = props.filter((p) => p.installed_before <= held.subgoal && (p.removed_after < 0 || p.removed_after >= held.subgoal)).map((p) => p.id);
+  await page.locator("#jump").fill(held.part);
+  await page.locator("#jump-go").click();
+  const text = await page.locator("#info").textContent();
+  check(text.includes(`props then${want.join(", ")}`) && /stands after it(yes|no) \(on \d+ props?\)/.test(text),
+    `the panel of ${held.part} lists the props then (${want}) and a verdict: "${text}"`);
 }
 
 const browser = await chromium.launch({
@@ -122,6 +166,8 @@ try {
   await frame();
   const jumped = await page.evaluate(() => ({ sel: window.baustelle.selected, slider: Number(document.getElementById("timeline").value) }));
   check(jumped.sel === last && jumped.slider < 10000, `jump to ${last}: selected ${jumped.sel}, slider at ${jumped.slider}`);
+
+  if (planPath) await checkProps(page, frame, JSON.parse(fs.readFileSync(planPath, "utf8")));
 
   // Play for two seconds at a speed that runs through the whole plan.
   await page.evaluate(() => { window.baustelle.frameTimes.length = 0; window.baustelle.workTimes.length = 0; window.baustelle.setTime(0); window.baustelle.play(); });

@@ -3,7 +3,7 @@
 # --stability certify stands at every step on the temporary props the plan lists, each removed
 # once the keystone is in; the verifier checks that claim on its own, and rejects the plan with a
 # prop removed one subgoal too early, without its props, or with a prop that does not touch its
-# part.
+# part. Its report shows the props and the verdicts (in the browser too).
 source "$(dirname "$0")/common.bash"
 
 # Piers as wide as the arch is thick (0.6 m) hold its thrust: the finished arch stands dry.
@@ -13,10 +13,11 @@ P=$TMP/arch.json
 jq -e '.complete and .options.stability == "certify" and .options.mu == 0.7 and
        (.props | length) > 0 and all(.props[]; .removed_after >= .installed_before)' "$P" \
   >/dev/null || fail "the plan's props: $(jq -c '.props' "$P" | head -c 600)"
-expect_exit 0 "props: [0-9]+ installed, at most [0-9]+ at once, 0 left standing" -- \
-  "$BIN" verify "$P"
-expect_exit 0 "stability: every placement step stands with the props then standing" -- \
-  "$BIN" verify "$P"
+"$BIN" verify "$P" --json "$TMP/verify.json" >"$TMP/verify.out" 2>&1 || fail "verify: $(tail -3 "$TMP/verify.out")"
+grep -Eq "props: [0-9]+ installed, at most [0-9]+ at once, 0 left standing" "$TMP/verify.out" ||
+  fail "verify's props line: $(cat "$TMP/verify.out")"
+grep -q "stability: every placement step stands with the props then standing" "$TMP/verify.out" ||
+  fail "verify's stability line: $(cat "$TMP/verify.out")"
 
 # The props that come out last, one subgoal earlier: the state they leave falls.
 jq '(.props | map(.removed_after) | max) as $m |
@@ -25,11 +26,27 @@ jq '(.props | map(.removed_after) | max) as $m |
 expect_exit 1 "unstable .*come out after subgoal [0-9]+ too early" -- "$BIN" verify "$TMP/early.json"
 # Without its props the arch falls while it is built.
 jq 'del(.props)' "$P" >"$TMP/bare.json"
-expect_exit 1 "unstable +P0[0-9]+: after placing" -- "$BIN" verify "$TMP/bare.json"
+expect_exit 1 "unstable +P0[0-9]+: after placing" -- "$BIN" verify "$TMP/bare.json" --json "$TMP/bare.verify.json"
 # A prop 5 cm below the part it should hold.
 jq '.props[0].top[2] -= 0.05' "$P" >"$TMP/low.json"
 expect_exit 1 "prop +S1, P[0-9]+: prop S1 cannot stand there: its head is [0-9.]+ mm from" -- \
   "$BIN" verify "$TMP/low.json"
+
+# The report (docs/report.md): the props in the viewer's data, their count per subgoal in
+# props.svg and the summary, the verifier's verdict per step in the part panel; each checked
+# against the plan file and the verifier's JSON by tests/cli/props_report_check.py.
+expect_exit 0 "index.html" -- "$BIN" report "$P" --out "$TMP/report" --stability
+python3 "$SRC/tests/cli/props_report_check.py" "$P" "$TMP/report" "$TMP/verify.json" "$TMP/verify.out" ||
+  fail "the report of the certified arch"
+# Without its props the verdicts are the verifier's unstable steps (some parts fall).
+expect_exit 0 "index.html" -- "$BIN" report "$TMP/bare.json" --out "$TMP/bare-report" --stability
+python3 "$SRC/tests/cli/props_report_check.py" "$TMP/bare.json" "$TMP/bare-report" "$TMP/bare.verify.json" ||
+  fail "the report of the arch without props"
+# The viewer in headless Chromium: a prop drawn while it stands, not before nor after.
+"$BIN" generate arch --param thickness=0.6 --seed 1 --out "$TMP/arch.design.json" >/dev/null || fail "generate"
+ART=$(cd "$(dirname "$BIN")/.." && pwd)/test-artefacts/props
+node "$SRC/tests/browser/report_test.mjs" "$TMP/report" "$TMP/arch.design.json" "$ART" "$P" ||
+  fail "browser test of the certified arch's report (screenshots in $ART)"
 
 # Back to COMPAS (export --compas): every prop of the plan is a node attribute of its part.
 expect_exit 0 "written" -- "$BIN" export "$P" --compas "$TMP/arch.compas.json"

@@ -26,6 +26,27 @@ export interface PartInfo {
   stable: boolean | null; // the structure stands after its placement (null: not checked)
   bound: string | null; // "full" | "rrt"
   target: number[]; // pose [x, y, z, qw, qx, qy, qz] of its design frame at the target
+  props?: string[]; // ids of the temporary props standing while its subgoal is executed
+}
+
+/** A temporary prop (docs/plan-format.md, "props"): a vertical shore from the ground to top. */
+export interface PropInfo {
+  id: string;
+  part: string; // the part it holds
+  top: [number, number, number]; // m, its head; its foot is (top[0], top[1], 0)
+  installed_before: number; // subgoal index
+  removed_after: number; // subgoal index, -1: never removed
+  t_installed: number; // s, it stands from here
+  t_removed: number; // s, it stands until here; -1: to the end
+}
+
+/**
+ * Whether a prop stands at plan time t: from t_installed until t_removed (excluded, so that at
+ * the sample two subgoals share the props are those of the later one, and the end of the plan
+ * shows the props it leaves standing), or to the end.
+ */
+export function propStandsAt(p: PropInfo, t: number): boolean {
+  return t >= p.t_installed && (p.removed_after < 0 || p.t_removed < 0 || t < p.t_removed);
 }
 
 export interface SubgoalInfo {
@@ -55,6 +76,8 @@ export interface ReportData {
   key_pose: string;
   parts: PartInfo[];
   subgoals: SubgoalInfo[];
+  props?: PropInfo[]; // absent in reports from before props
+  prop_radius?: number; // m, the plan's options.prop_radius
 }
 
 /** Decoded, typed-array form of ReportData's tracks. */

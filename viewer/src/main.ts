@@ -5,6 +5,7 @@ import * as THREE from "three";
 import { OrbitControls } from "three/examples/jsm/controls/OrbitControls.js";
 import { ConvexGeometry } from "three/examples/jsm/geometries/ConvexGeometry.js";
 import { decodeTracks, poseAt, PartInfo, ReportData, ShapeSpec, Tracks } from "./data";
+import { addProps, PropState } from "./props";
 
 declare global {
   interface Window {
@@ -26,6 +27,8 @@ interface ViewerHooks {
   partPoses(): Record<string, number[]>;
   /** Screen position (CSS px, page coordinates) of a part's centre, or null if off screen. */
   screenOf(id: string): { x: number; y: number; depth: number } | null;
+  /** The temporary props by id: drawn or not at the current time, and their cylinder. */
+  props(): Record<string, PropState>;
   /** Frame times (ms) recorded while playing. */
   frameTimes: number[];
   /** Time (ms) spent per rendered frame in pose interpolation + renderer.render (CPU side). */
@@ -188,6 +191,8 @@ function start(data: ReportData): void {
     return mesh;
   });
 
+  const propLayer = addProps(scene, data);
+
   const pose = new Float64Array(7);
   const q = new THREE.Quaternion();
   const v = new THREE.Vector3();
@@ -220,6 +225,7 @@ function start(data: ReportData): void {
       }
     }
     edgeGeometry.getAttribute("position").needsUpdate = true;
+    propLayer.apply(t);
   }
 
   // Ground and camera fitted to everything at the start and at the end.
@@ -326,6 +332,7 @@ function start(data: ReportData): void {
       const r = canvas.getBoundingClientRect();
       return { x: r.left + ((c.x + 1) / 2) * r.width, y: r.top + ((1 - c.y) / 2) * r.height, depth };
     },
+    props: () => propLayer.states(),
     frameTimes: [],
     workTimes: [],
     selected: null,
@@ -402,11 +409,18 @@ function start(data: ReportData): void {
       row("n<sub>h</sub> then", p.n_h === null ? "\u2013" : String(p.n_h)) +
       row(`\u03c8 (${data.psi || "P_stab"})`, num(p.psi)) +
       row("path from", p.bound === null ? "\u2013" : p.bound === "rrt" ? "P_RRT" : "P_full") +
-      row("stands after it", p.stable === null ? "not checked" : p.stable ? "yes" : "<b>no</b>") +
+      row("props then", p.props && p.props.length ? p.props.join(", ") : "none") +
+      row("stands after it", verdict(p)) +
       "</table>";
     dirty = true;
   }
   select(null);
+  function verdict(p: PartInfo): string {
+    if (p.stable === null) return "not checked";
+    const n = p.props?.length ?? 0;
+    const on = n ? ` (on ${n} prop${n === 1 ? "" : "s"})` : "";
+    return p.stable ? `yes${on}` : `<b>no</b>${on}`;
+  }
   const raycaster = new THREE.Raycaster();
   let downAt: { x: number; y: number } | null = null;
   canvas.addEventListener("pointerdown", (e) => (downAt = { x: e.clientX, y: e.clientY }));

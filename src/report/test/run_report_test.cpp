@@ -348,6 +348,77 @@ TEST(RunReport, ViewerDataJoinsPartsWithTheirPlacement) {
   EXPECT_EQ(v["key_sample"].get<std::string>().size(), 4 * ((4 * keys + 2) / 3));
 }
 
+// Three subgoals (0-8 s, 8-16 s, 16-24 s): S1 stands during 0 and 1, S2 from 1 on (never
+// removed), S3 during 2 only.
+plan::Plan proppedPlan(const Design& d) {
+  plan::Plan plan = planFor(d, rightToLeft(d), 2);
+  const auto prop = [&](const char* id, int part, int before, int after) {
+    plan::PropRecord r;
+    r.id = id;
+    r.part = d.parts[part].id;
+    r.top = {1.0 * part, 0.5, 0.25};
+    r.installed_before = before;
+    r.removed_after = after;
+    r.t_installed = plan.subgoals[before].t_begin;
+    r.t_removed = after < 0 ? -1 : plan.subgoals[after].t_end;
+    return r;
+  };
+  plan.props = {prop("S1", 0, 0, 1), prop("S2", 1, 1, -1), prop("S3", 2, 2, 2)};
+  plan.header.options["prop_radius"] = 0.08;
+  return plan;
+}
+
+TEST(RunReport, PropTimelineCountsThePropsStandingPerSubgoal) {
+  const PropTimeline t = propTimeline(proppedPlan(row()));
+  EXPECT_EQ(t.subgoal, (std::vector<int>{0, 1, 2}));
+  EXPECT_EQ(t.standing, (std::vector<int>{1, 2, 2}));
+  EXPECT_EQ(t.installed, 3);
+  EXPECT_EQ(t.most_at_once, 2);
+  EXPECT_NEAR(t.prop_hours, (16.0 + 16.0 + 8.0) / 3600, 1e-12);  // S2 to the plan's end, 24 s
+  EXPECT_EQ(propSummary(t), "3 installed, at most 2 at once, 0.01 prop-hours");
+  EXPECT_EQ(propSummary(propTimeline(planFor(row(), rightToLeft(row()), 2))), "");
+}
+
+TEST(RunReport, PropsFigureHasOnePointPerSubgoalAndOnlyForPlansWithProps) {
+  const Design& d = row();
+  const std::vector<RunData> runs = {runData(proppedPlan(d), "a.plan.json"),
+                                     runData(planFor(d, rightToLeft(d), 1), "b.plan.json")};
+  const std::vector<Figure> figures = runFigures(runs, {&d, &d});
+  const std::string& svg = figure(figures, "props.svg").svg;
+  EXPECT_EQ(xmlProblem(svg), "");
+  EXPECT_EQ(count(svg, "class=\"series\""), 1);
+  EXPECT_EQ(count(svg, "class=\"point\""), 3);
+  for (const char* point :
+       {"data-x=\"0\" data-y=\"1\"", "data-x=\"1\" data-y=\"2\"", "data-x=\"2\" data-y=\"2\""})
+    EXPECT_NE(svg.find(point), std::string::npos) << point;
+  for (const Figure& f : runFigures({runs[1]}, {&d})) EXPECT_NE(f.file, "props.svg");
+}
+
+TEST(RunReport, ViewerDataHasThePropsAndThoseStandingAtEachPlacement) {
+  const Design& d = row();
+  const std::vector<int> order = rightToLeft(d);
+  const plan::Plan plan = proppedPlan(d);
+  const json v = viewerData(runData(plan, "p.json"), d, replayFromPlan(plan, "p.json", d));
+  ASSERT_EQ(v["props"].size(), 3u);
+  EXPECT_EQ(v["props"][1]["id"], "S2");
+  EXPECT_EQ(v["props"][1]["part"], d.parts[1].id);
+  EXPECT_EQ(v["props"][1]["removed_after"], -1);
+  EXPECT_DOUBLE_EQ(v["props"][2]["t_removed"].get<double>(), 24.0);
+  EXPECT_DOUBLE_EQ(v["props"][0]["top"][0].get<double>(), 0.0);
+  EXPECT_DOUBLE_EQ(v["prop_radius"].get<double>(), 0.08);
+  // Steps 0, 1: subgoal 0; 2, 3: subgoal 1; 4, 5: subgoal 2.
+  EXPECT_EQ(v["parts"][order[0]]["props"], json({"S1"}));
+  EXPECT_EQ(v["parts"][order[3]]["props"], json({"S1", "S2"}));
+  EXPECT_EQ(v["parts"][order[5]]["props"], json({"S2", "S3"}));
+  // Without the option: the planner's default radius.
+  plan::Plan bare = plan;
+  bare.header.options.erase("prop_radius");
+  EXPECT_DOUBLE_EQ(
+      viewerData(runData(bare, "p.json"), d, replayFromPlan(bare, "p.json", d))["prop_radius"]
+          .get<double>(),
+      0.05);
+}
+
 TEST(RunReport, WriteReportFillsTheTemplateAndWritesEveryFile) {
   const Design& d = row();
   const plan::Plan plan = planFor(d, rightToLeft(d), 1);

@@ -10,7 +10,8 @@
 //     stand then are drawn, each a cylinder from the ground to its head of the plan's
 //     prop_radius, and the part panel lists the props standing at a part's placement.
 // Writes ARTEFACT_DIR/report.png (and props.png) and ARTEFACT_DIR/metrics.json.
-// Usage: node report_test.mjs REPORT_DIR DESIGN.json ARTEFACT_DIR [PLAN.json]
+// --no-play skips playing (2 s; for a second run of a page whose frame rate another run reports).
+// Usage: node report_test.mjs REPORT_DIR DESIGN.json ARTEFACT_DIR [PLAN.json] [--no-play]
 import fs from "node:fs";
 import path from "node:path";
 import { createRequire } from "node:module";
@@ -20,7 +21,9 @@ const here = path.dirname(fileURLToPath(import.meta.url));
 const require = createRequire(path.join(here, "../../viewer/package.json"));
 const { chromium } = require("playwright-core");
 
-const [reportDir, designPath, artefactDir, planPath] = process.argv.slice(2);
+const args = process.argv.slice(2);
+const noPlay = args.includes("--no-play");
+const [reportDir, designPath, artefactDir, planPath] = args.filter((a) => a !== "--no-play");
 const design = JSON.parse(fs.readFileSync(designPath, "utf8"));
 fs.mkdirSync(artefactDir, { recursive: true });
 let failures = 0;
@@ -44,7 +47,7 @@ async function checkProps(page, frame, plan) {
   const times = [(first.t_installed + (first.removed_after >= 0 ? first.t_removed : tEnd)) / 2, tEnd];
   if (first.t_installed > 0) times.push(first.t_installed - 0.01);
   if (removed.length) times.push(removed[0].t_removed - 0.01, removed[0].t_removed);
-  for (const [k, t] of times.entries()) {
+  for (const [k, t] of [...new Set(times)].entries()) {
     await page.evaluate((x) => window.baustelle.setTime(x), t);
     await frame();
     const state = await page.evaluate(() => window.baustelle.props());
@@ -171,11 +174,11 @@ try {
 
   // Play for two seconds at a speed that runs through the whole plan.
   await page.evaluate(() => { window.baustelle.frameTimes.length = 0; window.baustelle.workTimes.length = 0; window.baustelle.setTime(0); window.baustelle.play(); });
-  await page.waitForTimeout(2000);
+  if (!noPlay) await page.waitForTimeout(2000);
   const [times, work] = await page.evaluate(() => { window.baustelle.pause(); return [window.baustelle.frameTimes.slice(), window.baustelle.workTimes.slice()]; });
   const mean = (xs) => (xs.length ? xs.reduce((a, b) => a + b, 0) / xs.length : 0);
   const fps = times.length ? 1000 / mean(times) : 0;
-  check(times.length > 5, `playing rendered ${times.length} frames (${fps.toFixed(1)} fps)`);
+  if (!noPlay) check(times.length > 5, `playing rendered ${times.length} frames (${fps.toFixed(1)} fps)`);
 
   await page.screenshot({ path: path.join(artefactDir, "report.png"), fullPage: false });
   check(errors.length === 0, `no page errors${errors.length ? ": " + errors.join("; ") : ""}`);

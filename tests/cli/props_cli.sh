@@ -45,7 +45,7 @@ python3 "$SRC/tests/cli/props_report_check.py" "$TMP/bare.json" "$TMP/bare-repor
 # The viewer in headless Chromium: a prop drawn while it stands, not before nor after.
 "$BIN" generate arch --param thickness=0.6 --seed 1 --out "$TMP/arch.design.json" >/dev/null || fail "generate"
 ART=$(cd "$(dirname "$BIN")/.." && pwd)/test-artefacts/props
-node "$SRC/tests/browser/report_test.mjs" "$TMP/report" "$TMP/arch.design.json" "$ART" "$P" ||
+node "$SRC/tests/browser/report_test.mjs" "$TMP/report" "$TMP/arch.design.json" "$ART" "$P" --no-play ||
   fail "browser test of the certified arch's report (screenshots in $ART)"
 
 # Back to COMPAS (export --compas): every prop of the plan is a node attribute of its part.

@@ -72,6 +72,20 @@ class FdBuffer final : public std::streambuf {
   bool failed() const { return errno_ != 0; }
   int error() const { return errno_; }
   int sync() override { return flushBuffer() ? 0 : -1; }
+  /// Writes n bytes unbuffered (after what is buffered was flushed).
+  bool writeAll(const char* s, std::size_t n) {
+    while (n > 0 && errno_ == 0) {
+      const ssize_t w = ::write(fd_, s, n);
+      if (w < 0) {
+        if (errno == EINTR) continue;
+        errno_ = errno;
+        return false;
+      }
+      s += w;
+      n -= static_cast<std::size_t>(w);
+    }
+    return errno_ == 0;
+  }
 
  protected:
   int_type overflow(int_type c) override {
@@ -91,19 +105,6 @@ class FdBuffer final : public std::streambuf {
   }
 
  private:
-  bool writeAll(const char* s, std::size_t n) {
-    while (n > 0 && errno_ == 0) {
-      const ssize_t w = ::write(fd_, s, n);
-      if (w < 0) {
-        if (errno == EINTR) continue;
-        errno_ = errno;
-        return false;
-      }
-      s += w;
-      n -= static_cast<std::size_t>(w);
-    }
-    return errno_ == 0;
-  }
   bool flushBuffer() {
     const bool ok = writeAll(pbase(), static_cast<std::size_t>(pptr() - pbase()));
     setp(buffer_, buffer_ + sizeof buffer_);
@@ -139,8 +140,8 @@ std::string readTextFile(const std::string& path, std::size_t max_bytes) {
   std::string text;
   text.resize(static_cast<std::size_t>(st.st_size));
   std::size_t used = 0;
-  // The file may grow while it is read (a plan being written is replaced by a rename, never
-  // appended to, but other files may be): read until the end, refusing more than max_bytes.
+  // The file may grow while it is read (a plan's journal is appended to while a run goes on):
+  // read until the end, refusing more than max_bytes.
   for (;;) {
     if (used == text.size()) {
       if (text.size() > max_bytes) fail(fmt::format("more than {}", byteSize(max_bytes)));
@@ -241,6 +242,24 @@ void writeFileAtomically(const std::string& path, std::string_view bytes) {
   writeFileAtomically(path, [&](std::ostream& out) {
     out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   });
+}
+
+void appendToFile(const std::string& path, std::string_view bytes) {
+  const int fd = ::open(path.c_str(), O_WRONLY | O_APPEND | O_CLOEXEC | O_NOCTTY);
+  if (fd < 0) cannotWrite(path, std::strerror(errno));
+  FdBuffer buffer(fd);
+  if (!buffer.writeAll(bytes.data(), bytes.size()) || ::fdatasync(fd) != 0) {
+    const int e = buffer.failed() ? buffer.error() : errno;
+    ::close(fd);
+    cannotWrite(path, std::strerror(e));
+  }
+  if (::close(fd) != 0) cannotWrite(path, std::strerror(errno));
+}
+
+void removeFile(const std::string& path) {
+  std::error_code ec;
+  fs::remove(path, ec);
+  if (ec) throw InputError(path, "", "cannot remove: " + ec.message());
 }
 
 }  // namespace baustelle

@@ -48,4 +48,13 @@ void requireWritable(const std::string& path);
 /// file. An exception from write removes the temporary file and is rethrown.
 void writeFileAtomically(const std::string& path, const std::function<void(std::ostream&)>& write);
 
+/// Appends bytes to the end of the regular file at path (which must exist) and flushes them to
+/// disk (fdatasync) before it returns: for a journal (plan/plan_io.hpp), whose reader detects
+/// a last record that a kill cut short. Throws InputError(path, "", "cannot write: <reason>").
+void appendToFile(const std::string& path, std::string_view bytes);
+
+/// Removes the file at path if there is one (an output made obsolete, such as a finished plan's
+/// journal). Throws InputError(path, "", "cannot remove: <reason>") when it exists and stays.
+void removeFile(const std::string& path);
+
 }  // namespace baustelle

@@ -136,6 +136,12 @@ struct Trajectory {
   std::vector<double> t;
   std::array<std::vector<Eigen::VectorXd>, kNumRobots> q;
   int numSamples() const { return static_cast<int>(t.size()); }
+  /// Appends the samples of more (which continue this trajectory's times).
+  void append(const Trajectory& more) {
+    t.insert(t.end(), more.t.begin(), more.t.end());
+    for (std::size_t r = 0; r < q.size(); ++r)
+      q[r].insert(q[r].end(), more.q[r].begin(), more.q[r].end());
+  }
 };
 
 /// Part P at X_WH(q(t)) * X_HP from t_begin to t_end (inclusive).

@@ -1,8 +1,12 @@
 // The reading half of plan_io.hpp: a plan document validated key by key into a Plan.
 #include <cmath>
+#include <filesystem>
 #include <limits>
+#include <optional>
+#include <string_view>
 
 #include <fmt/format.h>
+#include <spdlog/spdlog.h>
 
 #include "core/error.hpp"
 #include "core/file.hpp"
@@ -10,6 +14,7 @@
 #include "core/json.hpp"
 #include "core/limits.hpp"
 #include "plan/plan_io.hpp"
+#include "plan/plan_journal.hpp"
 
 namespace baustelle::plan {
 
@@ -215,11 +220,12 @@ Subgoal readSubgoal(const Reader& r, const json& j, const std::string& w) {
   return s;
 }
 
-Trajectory readTrajectory(const Reader& r, const json& j, const Header& h) {
+/// record: a journal record's samples, which may be none.
+Trajectory readTrajectory(const Reader& r, const json& j, const Header& h, bool record) {
   const std::string w = "/trajectory";
   Trajectory out;
   out.t = r.numbers(r.at(j, "t", w), w + "/t");
-  if (out.t.empty()) r.fail(w + "/t", "no samples");
+  if (out.t.empty() && !record) r.fail(w + "/t", "no samples");
   for (int k = 0; k < kNumRobots; ++k) {
     const std::string rw = fmt::format("{}/{}", w, robotName(k));
     const json& qs = r.array(j, robotName(k), w);
@@ -293,6 +299,72 @@ Statistics readStatistics(const Reader& r, const json& j) {
   return s;
 }
 
+Placement readPlacement(const Reader& r, const json& j, const std::string& w) {
+  Placement pl{r.string(j, "part", w), r.number(j, "t", w), r.count(j, "subgoal", w), std::nullopt};
+  if (!j.contains("insertion")) return pl;  // optional: plans before true size had none
+  const std::string iw = w + "/insertion";
+  const json& ins = r.at(j, "insertion", w);
+  InsertionRecord rec;
+  rec.direction = r.fixed<3>(r.at(ins, "direction", iw), iw + "/direction");
+  const double n =
+      std::sqrt(rec.direction[0] * rec.direction[0] + rec.direction[1] * rec.direction[1] +
+                rec.direction[2] * rec.direction[2]);
+  if (std::abs(n - 1) > 1e-6) r.fail(iw + "/direction", "not a unit vector");
+  rec.distance = r.number(ins, "distance", iw);
+  if (!(rec.distance >= 0 && rec.distance <= limits::kMaxLength))
+    r.fail(iw + "/distance", fmt::format("not in [0, {:g}] m", limits::kMaxLength));
+  rec.t_begin = r.number(ins, "t_begin", iw);
+  if (rec.t_begin > pl.t) r.fail(iw + "/t_begin", "after the placement");
+  pl.insertion = rec;
+  return pl;
+}
+
+PropRecord readProp(const Reader& r, const json& j, const std::string& w) {
+  PropRecord pr;
+  pr.id = r.string(j, "id", w);
+  pr.part = r.string(j, "part", w);
+  pr.site = r.count(j, "site", w);
+  pr.top = r.fixed<3>(r.at(j, "top", w), w + "/top");
+  pr.installed_before = r.count(j, "installed_before", w);
+  pr.removed_after = r.count(j, "removed_after", w, -1);
+  pr.t_installed = r.number(j, "t_installed", w);
+  pr.t_removed = r.number(j, "t_removed", w);
+  if (pr.removed_after >= 0 && pr.removed_after < pr.installed_before)
+    r.fail(w + "/removed_after", "before the subgoal it is installed for");
+  if (!(pr.top[2] > 0)) r.fail(w + "/top", "not above the ground");
+  return pr;
+}
+
+/// Everything of a plan document after its header (h), into p: also the whole of a journal
+/// record (record true), whose trajectory may have no samples.
+void readBody(const Reader& r, const json& doc, const Header& h, bool record, Plan& p) {
+  if (!doc.is_object()) r.fail("", "not a JSON object");
+  p.status.complete = r.boolean(doc, "complete", "");
+  const json& subgoals = r.array(doc, "subgoals", "");
+  for (std::size_t k = 0; k < subgoals.size(); ++k)
+    p.subgoals.push_back(readSubgoal(r, subgoals[k], fmt::format("/subgoals/{}", k)));
+  p.trajectory = readTrajectory(r, r.at(doc, "trajectory", ""), h, record);
+  const json& grasps = r.array(doc, "grasps", "");
+  for (std::size_t k = 0; k < grasps.size(); ++k)
+    p.grasps.push_back(readGrasp(r, grasps[k], fmt::format("/grasps/{}", k)));
+  const json& placements = r.array(doc, "placements", "");
+  for (std::size_t k = 0; k < placements.size(); ++k)
+    p.placements.push_back(readPlacement(r, placements[k], fmt::format("/placements/{}", k)));
+  if (doc.contains("props")) {  // optional: plans without certification have none
+    const json& props = r.array(doc, "props", "");
+    for (std::size_t k = 0; k < props.size(); ++k)
+      p.props.push_back(readProp(r, props[k], fmt::format("/props/{}", k)));
+  }
+  const json& unplaced = r.array(doc, "unplaced", "");
+  for (std::size_t k = 0; k < unplaced.size(); ++k) {
+    const std::string w = fmt::format("/unplaced/{}", k);
+    p.status.unplaced.push_back(
+        {r.string(unplaced[k], "part", w), r.string(unplaced[k], "reason", w)});
+  }
+  p.status.planner_state = readState(r, r.at(doc, "planner_state", ""));
+  p.status.statistics = readStatistics(r, r.at(doc, "statistics", ""));
+}
+
 }  // namespace
 
 PoseRecord toRecord(const Pose& X) {
@@ -318,7 +390,6 @@ Plan fromJson(const json& doc, const std::string& file) {
   if (!version.is_number_integer() || version.get<long long>() != kVersion)
     r.fail("/version", fmt::format("unsupported version (this build reads version {})", kVersion));
   Plan p;
-  p.status.complete = r.boolean(doc, "complete", "");
   Header& h = p.header;
   h.design = readDesign(r, r.at(doc, "design", ""));
   const json& robots = r.at(doc, "robots", "");
@@ -332,69 +403,78 @@ Plan fromJson(const json& doc, const std::string& file) {
   if (const auto domain = doc.find("domain"); domain != doc.end())
     h.domain = readDomain(r, *domain);
 
-  const json& subgoals = r.array(doc, "subgoals", "");
-  for (std::size_t k = 0; k < subgoals.size(); ++k)
-    p.subgoals.push_back(readSubgoal(r, subgoals[k], fmt::format("/subgoals/{}", k)));
-  p.trajectory = readTrajectory(r, r.at(doc, "trajectory", ""), h);
-  const json& grasps = r.array(doc, "grasps", "");
-  for (std::size_t k = 0; k < grasps.size(); ++k)
-    p.grasps.push_back(readGrasp(r, grasps[k], fmt::format("/grasps/{}", k)));
-  const json& placements = r.array(doc, "placements", "");
-  for (std::size_t k = 0; k < placements.size(); ++k) {
-    const std::string w = fmt::format("/placements/{}", k);
-    Placement pl{r.string(placements[k], "part", w), r.number(placements[k], "t", w),
-                 r.count(placements[k], "subgoal", w), std::nullopt};
-    if (placements[k].contains("insertion")) {  // optional: plans before true size had none
-      const std::string iw = w + "/insertion";
-      const json& ins = r.at(placements[k], "insertion", w);
-      InsertionRecord rec;
-      rec.direction = r.fixed<3>(r.at(ins, "direction", iw), iw + "/direction");
-      const double n =
-          std::sqrt(rec.direction[0] * rec.direction[0] + rec.direction[1] * rec.direction[1] +
-                    rec.direction[2] * rec.direction[2]);
-      if (std::abs(n - 1) > 1e-6) r.fail(iw + "/direction", "not a unit vector");
-      rec.distance = r.number(ins, "distance", iw);
-      if (!(rec.distance >= 0 && rec.distance <= limits::kMaxLength))
-        r.fail(iw + "/distance", fmt::format("not in [0, {:g}] m", limits::kMaxLength));
-      rec.t_begin = r.number(ins, "t_begin", iw);
-      if (rec.t_begin > pl.t) r.fail(iw + "/t_begin", "after the placement");
-      pl.insertion = rec;
-    }
-    p.placements.push_back(std::move(pl));
-  }
-  if (doc.contains("props")) {  // optional: plans without certification have none
-    const json& props = r.array(doc, "props", "");
-    for (std::size_t k = 0; k < props.size(); ++k) {
-      const std::string w = fmt::format("/props/{}", k);
-      const json& j = props[k];
-      PropRecord pr;
-      pr.id = r.string(j, "id", w);
-      pr.part = r.string(j, "part", w);
-      pr.site = r.count(j, "site", w);
-      pr.top = r.fixed<3>(r.at(j, "top", w), w + "/top");
-      pr.installed_before = r.count(j, "installed_before", w);
-      pr.removed_after = r.count(j, "removed_after", w, -1);
-      pr.t_installed = r.number(j, "t_installed", w);
-      pr.t_removed = r.number(j, "t_removed", w);
-      if (pr.removed_after >= 0 && pr.removed_after < pr.installed_before)
-        r.fail(w + "/removed_after", "before the subgoal it is installed for");
-      if (!(pr.top[2] > 0)) r.fail(w + "/top", "not above the ground");
-      p.props.push_back(std::move(pr));
-    }
-  }
-  const json& unplaced = r.array(doc, "unplaced", "");
-  for (std::size_t k = 0; k < unplaced.size(); ++k) {
-    const std::string w = fmt::format("/unplaced/{}", k);
-    p.status.unplaced.push_back(
-        {r.string(unplaced[k], "part", w), r.string(unplaced[k], "reason", w)});
-  }
-  p.status.planner_state = readState(r, r.at(doc, "planner_state", ""));
-  p.status.statistics = readStatistics(r, r.at(doc, "statistics", ""));
+  readBody(r, doc, h, false, p);
   return p;
 }
 
+namespace {
+
+/// Appends the records of the journal at file to plan, the snapshot whose text is snapshot
+/// (readPlanFile's comment says what is dropped, ignored or refused).
+void applyJournal(Plan& plan, std::string_view snapshot, const std::string& file) {
+  const std::string bytes = readTextFile(file, limits::kPlanBytes);
+  std::size_t begin = 0;
+  for (int line = 1; begin < bytes.size(); ++line) {
+    const std::size_t end = bytes.find('\n', begin);
+    const std::optional<std::string_view> record =
+        end == std::string::npos
+            ? std::nullopt
+            : journalRecord(std::string_view(bytes).substr(begin, end - begin));
+    const bool last = end == std::string::npos || end + 1 == bytes.size();
+    const std::string where = fmt::format("{}:{}", file, line);
+    if (!record && last && line > 1) {
+      spdlog::warn(
+          "{}: the last record ({} bytes) is incomplete, as a run killed while writing it "
+          "leaves it: dropped (the plan goes on to subgoal {})",
+          where, bytes.size() - begin, plan.subgoals.size());
+      return;
+    }
+    if (!record)
+      throw InputError(where, "",
+                       "a damaged record (its hash is not its text's): remove the journal to "
+                       "read the plan without its last subgoals");
+    const json doc = parseJsonDocument(std::string(*record), where);
+    const Reader r{where};
+    if (line == 1) {
+      if (r.string(r.at(doc, "format", ""), "/format") != kJournalFormat)
+        r.fail("/format", fmt::format("not \"{}\": not a plan's journal", kJournalFormat));
+      if (r.string(doc, "plan", "") != fnv1a64(snapshot)) {
+        spdlog::warn(
+            "{}: continues another version of the plan file (a run stopped between "
+            "writing the two): ignored",
+            file);
+        return;
+      }
+    } else {
+      Plan part;
+      readBody(r, doc, plan.header, true, part);
+      for (std::size_t k = 0; k < part.subgoals.size(); ++k)
+        if (part.subgoals[k].index != static_cast<int>(plan.subgoals.size() + k))
+          r.fail(fmt::format("/subgoals/{}/index", k),
+                 fmt::format("{}, but the plan before it has {} subgoals", part.subgoals[k].index,
+                             plan.subgoals.size() + k));
+      if (!part.trajectory.t.empty() && !(part.trajectory.t.front() > plan.trajectory.t.back()))
+        r.fail("/trajectory/t/0", "not after the plan's last sample");
+      plan.subgoals.insert(plan.subgoals.end(), part.subgoals.begin(), part.subgoals.end());
+      plan.trajectory.append(part.trajectory);
+      plan.grasps.insert(plan.grasps.end(), part.grasps.begin(), part.grasps.end());
+      plan.placements.insert(plan.placements.end(), part.placements.begin(), part.placements.end());
+      plan.props = std::move(part.props);
+      plan.status = std::move(part.status);
+    }
+    begin = end + 1;
+  }
+}
+
+}  // namespace
+
 Plan readPlanFile(const std::string& path) {
-  return fromJson(parseJsonDocument(readTextFile(path, limits::kPlanBytes), path), path);
+  const std::string text = readTextFile(path, limits::kPlanBytes);
+  Plan plan = fromJson(parseJsonDocument(text, path), path);
+  const std::string journal = journalPath(path);
+  std::error_code ec;
+  if (std::filesystem::exists(journal, ec)) applyJournal(plan, text, journal);
+  return plan;
 }
 
 }  // namespace baustelle::plan

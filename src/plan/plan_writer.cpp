@@ -1,10 +1,14 @@
 // The writing half of plan_io.hpp: each record as JSON, the file's text, PlanWriter.
+#include <algorithm>
 #include <stdexcept>
+#include <string_view>
 
 #include <fmt/format.h>
 
 #include "core/file.hpp"
+#include "core/hash.hpp"
 #include "plan/plan_io.hpp"
+#include "plan/plan_journal.hpp"
 
 namespace baustelle::plan {
 
@@ -173,71 +177,115 @@ PlanWriter::PlanWriter(Plan plan) : plan_(std::move(plan)) {
     header_ +=
         ",\"domain\":" +
         json{{"file", h.domain->file}, {"hash", h.domain->hash}, {"text", h.domain->text}}.dump();
-  for (const Subgoal& s : plan_.subgoals) appendElement(subgoals_, subgoalJson(s).dump());
+  for (const Subgoal& s : plan_.subgoals) appendElement(chunks_[kSubgoals], subgoalJson(s).dump());
   serialise(plan_.trajectory, plan_.grasps, plan_.placements);
 }
 
 void PlanWriter::serialise(const Trajectory& samples, const std::vector<Grasp>& grasps,
                            const std::vector<Placement>& placements) {
   for (int i = 0; i < samples.numSamples(); ++i) {
-    appendElement(t_, json(samples.t[i]).dump());
-    appendElement(crane_, vectorText(samples.q[kCrane][i]));
-    appendElement(mobile_, vectorText(samples.q[kMobile][i]));
+    appendElement(chunks_[kTimes], json(samples.t[i]).dump());
+    appendElement(chunks_[kCraneQ], vectorText(samples.q[kCrane][i]));
+    appendElement(chunks_[kMobileQ], vectorText(samples.q[kMobile][i]));
   }
-  for (const Grasp& g : grasps) appendElement(grasps_, graspJson(g).dump());
-  for (const Placement& p : placements) appendElement(placements_, placementJson(p).dump());
+  for (const Grasp& g : grasps) appendElement(chunks_[kGrasps], graspJson(g).dump());
+  for (const Placement& p : placements)
+    appendElement(chunks_[kPlacements], placementJson(p).dump());
 }
 
 void PlanWriter::append(SubgoalBlock b) {
   const Trajectory& s = b.samples;
-  Trajectory& all = plan_.trajectory;
   if (s.q[kCrane].size() != s.t.size() || s.q[kMobile].size() != s.t.size())
     throw std::invalid_argument("PlanWriter::append: samples of unequal length");
-  double last = all.t.back();
+  double last = plan_.trajectory.t.back();
   for (const double t : s.t) {
     if (!(t > last)) throw std::invalid_argument("PlanWriter::append: time not increasing");
     last = t;
   }
-  appendElement(subgoals_, subgoalJson(b.subgoal).dump());
+  appendElement(chunks_[kSubgoals], subgoalJson(b.subgoal).dump());
   serialise(s, b.grasps, b.placements);
-  all.t.insert(all.t.end(), s.t.begin(), s.t.end());
-  for (int r = 0; r < kNumRobots; ++r)
-    all.q[r].insert(all.q[r].end(), s.q[r].begin(), s.q[r].end());
+  plan_.trajectory.append(s);
   plan_.grasps.insert(plan_.grasps.end(), b.grasps.begin(), b.grasps.end());
   plan_.placements.insert(plan_.placements.end(), b.placements.begin(), b.placements.end());
   plan_.subgoals.push_back(std::move(b.subgoal));
 }
 
-std::string PlanWriter::text() const {
+PlanWriter::Ends PlanWriter::ends() const {
+  Ends e{};
+  for (int k = 0; k < kNumChunks; ++k) e[k] = chunks_[k].size();
+  return e;
+}
+
+std::string PlanWriter::compose(const Ends& from, bool with_header) const {
+  // A chunk's elements after from[k]: from[k] is 0 or the length at a checkpoint, where the
+  // next element's comma begins.
+  auto after = [&](Chunk k) {
+    const std::string_view c = chunks_[k];
+    return from[k] == 0 ? c : c.substr(std::min(c.size(), from[k] + 1));
+  };
   const Status& s = plan_.status;
   std::string out;
-  out.reserve(header_.size() + t_.size() + crane_.size() + mobile_.size() + subgoals_.size() +
-              grasps_.size() + placements_.size() + 65536);
-  out += fmt::format(R"({{"format":"{}","version":{},"complete":)", kFormat, kVersion);
+  std::size_t size = 65536;
+  for (int k = 0; k < kNumChunks; ++k) size += chunks_[k].size() - from[k];
+  out.reserve(size + (with_header ? header_.size() : 0));
+  if (with_header)
+    out += fmt::format(R"({{"format":"{}","version":{},"complete":)", kFormat, kVersion);
+  else
+    out += R"({"complete":)";
   out += s.complete ? "true" : "false";
-  out += header_;
-  out += ",\"subgoals\":[" + subgoals_ + "]";
-  out += ",\"trajectory\":{\"t\":[";
-  out += t_;
+  if (with_header) out += header_;
+  out += ",\"subgoals\":[";
+  out += after(kSubgoals);
+  out += "],\"trajectory\":{\"t\":[";
+  out += after(kTimes);
   out += "],\"crane\":[";
-  out += crane_;
+  out += after(kCraneQ);
   out += "],\"mobile\":[";
-  out += mobile_;
+  out += after(kMobileQ);
   out += "]},\"grasps\":[";
-  out += grasps_;
+  out += after(kGrasps);
   out += "],\"placements\":[";
-  out += placements_;
+  out += after(kPlacements);
   out += "]";
-  // Rewritten whole at every write: a prop's removal is known only subgoals after it stood.
+  // Written whole every time: a prop's removal is known only subgoals after it stood.
   if (!plan_.props.empty()) out += ",\"props\":" + propsJson(plan_.props).dump();
   out += ",\"unplaced\":" + unplacedJson(s.unplaced).dump();
   out += ",\"planner_state\":" + stateJson(s.planner_state).dump();
   out += ",\"statistics\":" + statisticsJson(s.statistics).dump();
-  out += "}\n";
+  out += "}";
   return out;
 }
 
-void PlanWriter::write(const std::string& path) const { writeFileAtomically(path, text()); }
+std::string PlanWriter::text() const { return compose({}, true) + "\n"; }
+
+void PlanWriter::write(const std::string& path) const {
+  writeFileAtomically(path, text());
+  removeFile(journalPath(path));
+}
+
+void PlanWriter::writeSnapshot(const std::string& path) {
+  const std::string snapshot = text();
+  writeFileAtomically(path, snapshot);
+  // The journal names the snapshot it continues: a reader ignores one left from an earlier
+  // snapshot (a kill between these two writes).
+  const json head = {{"format", kJournalFormat},
+                     {"version", kVersion},
+                     {"plan", fnv1a64(snapshot)},
+                     {"subgoals", plan_.subgoals.size()}};
+  writeFileAtomically(journalPath(path), journalLine(head.dump()));
+  snapshot_subgoals_ = static_cast<int>(plan_.subgoals.size());
+  checkpointed_ = ends();
+}
+
+void PlanWriter::checkpoint(const std::string& path) {
+  const int journaled = static_cast<int>(plan_.subgoals.size()) - snapshot_subgoals_;
+  if (snapshot_subgoals_ < 0 || journaled > std::min(snapshot_subgoals_, kMaxJournalSubgoals))
+    return writeSnapshot(path);
+  appendToFile(journalPath(path), journalLine(compose(checkpointed_, false)));
+  checkpointed_ = ends();
+}
+
+std::string journalPath(const std::string& plan_path) { return plan_path + ".journal"; }
 
 std::string toText(const Plan& plan) { return PlanWriter(plan).text(); }
 

@@ -151,7 +151,7 @@ class Planner {
         commit(writer, a, search, counts, subgoal_clock.seconds());
         horizon.succeeded();
         writeStatus(writer, horizon);
-        writer.write(out_path);
+        writer.checkpoint(out_path);
         report(fmt::format("placed {} ({})", fmt::join(idsOf(a.chosen.parts), " "),
                            boundName(a.verdict.kind)));
         search = {};

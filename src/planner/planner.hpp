@@ -7,7 +7,8 @@
 //   3. geometry: the best candidate through P_pose -> P_seq -> P_full -> (P_RRT + smoothing); on
 //      a failure the next candidate;
 //   4. commit the first candidate that passes: its trajectory (re-timed so no joint exceeds its
-//      velocity limit), grasps and placements are appended to the plan file, written atomically.
+//      velocity limit), grasps and placements are appended to the plan file's journal
+//      (plan/plan_io.hpp: PlanWriter::checkpoint); the finished file is written once, atomically.
 // Adaptive horizon: start at n_max; a subgoal that finds nothing retries at n_h - 1; two
 // consecutive successes raise n_h by one (up to n_max). At n_h = 1 every supported part is tried
 // before the run stops; it then reports the parts left and why (which bound failed for which
@@ -72,9 +73,10 @@ struct PlanResult {
   bool cancelled = false;  ///< stopped by the cancel callback; the file is not rewritten after it
 };
 
-/// Plans input with options and seed, writing the plan to out_path after every committed
-/// subgoal. resume: a plan of the same design to continue (options and seed are then taken from
-/// it, not from the arguments). Throws InputError for a resume plan of another design, robots,
+/// Plans input with options and seed, making the plan durable at out_path after every committed
+/// subgoal (out_path and its journal, plan::PlanWriter::checkpoint) and writing the finished file
+/// once at the end. resume: a plan of the same design to continue (options and seed are then taken
+/// from it, not from the arguments). Throws InputError for a resume plan of another design, robots,
 /// site or domain. The caller checks the resumed plan first (the CLI runs the verifier on it).
 /// cancelled (may be empty) can stop the run between subgoals and candidates (CancelCallback).
 PlanResult runPlanner(const PlanInput& input, const PlannerOptions& options, std::uint64_t seed,

@@ -35,19 +35,29 @@ expect_exit 0 "plan verifies" -- "$BIN" verify "$TMP/shell.json"
 "$BIN" -q plan "${wall[@]}" --seed 3 --out "$TMP/b.json" || fail "second run"
 cmp -s <(strip "$TMP/a.json") <(strip "$TMP/b.json") || fail "the same seed gave a different plan"
 
-# Kill a run after its second committed subgoal, resume it: the same plan.
+# A finished run leaves its plan file alone: the journal it kept while running is gone.
+[[ ! -e "$TMP/a.json.journal" ]] || fail "a finished run left its journal"
+
+# Kill a run once its journal holds a subgoal after the snapshot (docs/plan-format.md, "The
+# journal"), cut its last record short as a kill while writing it would, resume: the same plan.
 "$BIN" -q plan "${wall[@]}" --seed 3 --out "$TMP/c.json" &
 pid=$!
 for _ in $(seq 1 600); do
-  n=$(jq '.subgoals | length' "$TMP/c.json" 2>/dev/null || echo 0)
+  n=$(wc -l <"$TMP/c.json.journal" 2>/dev/null || echo 0)
   ((n >= 2)) && break
   sleep 0.1
 done
 kill -9 "$pid" 2>/dev/null
 wait "$pid" 2>/dev/null
 jq -e '.format == "baustelle-plan"' "$TMP/c.json" >/dev/null || fail "killed run left no valid plan"
-killed_at=$(jq '.subgoals | length' "$TMP/c.json")
-expect_exit 0 "complete" -- "$BIN" plan --resume "$TMP/c.json"
+[[ -e "$TMP/c.json.journal" ]] || fail "killed run left no journal"
+killed_at=$(($(jq '.subgoals | length' "$TMP/c.json") + $(wc -l <"$TMP/c.json.journal") - 1))
+printf 'fnv1a64:0123456789abcdef {"complete":false,"subgoals":[{"index":' >>"$TMP/c.json.journal"
+# verify (as every command) reads the snapshot and its journal through the one plan reader.
+expect_exit 0 "record .* is incomplete.*dropped" -- "$BIN" verify --partial --no-stability \
+  "$TMP/c.json"
+expect_exit 0 "last record .* is incomplete.*dropped" -- "$BIN" plan --resume "$TMP/c.json"
+[[ ! -e "$TMP/c.json.journal" ]] || fail "the resumed run left its journal"
 cmp -s <(strip "$TMP/a.json") <(strip "$TMP/c.json") ||
   fail "resumed after $killed_at subgoals, the plan differs from the uninterrupted run"
 

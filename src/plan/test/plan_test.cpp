@@ -1,8 +1,10 @@
 // The plan file's reader and writer: round trips to the byte, a plan written by an earlier build,
 // the writer's incremental text, the validation of every kind of bad field, a plan's design.
 #include <gtest/gtest.h>
+#include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <functional>
@@ -161,6 +163,136 @@ TEST(PlanIo, WritePlanFileIsAtomic) {
   EXPECT_EQ(readTextFile(path), toText(twoSubgoals()));
   EXPECT_EQ(toText(readPlanFile(path)), toText(twoSubgoals()));
   std::filesystem::remove(path);
+}
+
+/// A run's writer: subgoal i places part "Q<i>" and changes the status and, every third, the
+/// props, as the planner does before each checkpoint.
+struct JournalRun {
+  std::string path = (std::filesystem::temp_directory_path() /
+                      fmt::format("plan_journal_{}_{}.json", ::getpid(), counter++))
+                         .string();
+  PlanWriter w{startPlan(smallHeader(), Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(2))};
+  std::vector<std::string> texts;  ///< w.text() at each checkpoint
+
+  ~JournalRun() {
+    std::filesystem::remove(path);
+    std::filesystem::remove(journalPath(path));
+  }
+  void subgoal() {
+    const int i = static_cast<int>(w.plan().subgoals.size());
+    w.append(block(i, w.plan().trajectory.t.back(), fmt::format("Q{}", i)));
+    w.status().planner_state.n_h = 1 + i % 2;
+    w.status().statistics.n_h.push_back(1);
+    w.status().statistics.subgoals = i + 1;
+    if (i % 3 == 0) w.props().push_back({fmt::format("S{}", i), "Q0", i, {0, 0, 1}, i, -1, 0, -1});
+    if (i % 3 == 2) w.props().front().removed_after = i;
+    w.checkpoint(path);
+    texts.push_back(w.text());
+  }
+  std::string journal() const { return readTextFile(journalPath(path)); }
+  void setJournal(const std::string& bytes) const {
+    std::ofstream(journalPath(path), std::ios::binary | std::ios::trunc) << bytes;
+  }
+  static inline int counter = 0;
+};
+
+std::size_t lines(const std::string& text) { return std::count(text.begin(), text.end(), '\n'); }
+
+TEST(PlanJournal, EveryCheckpointReadsBackAsThePlanSoFarAndTheFinalFileIsTheWholeWrite) {
+  JournalRun run;
+  std::vector<std::size_t> snapshots;  // subgoal counts at which the journal was started anew
+  for (int i = 0; i < 70; ++i) {
+    run.subgoal();
+    ASSERT_EQ(toText(readPlanFile(run.path)), run.texts.back()) << "after subgoal " << i;
+    if (lines(run.journal()) == 1) snapshots.push_back(i + 1);
+    EXPECT_LE(lines(run.journal()), 1u + kMaxJournalSubgoals);
+  }
+  // Doubling while the plan is short, then every kMaxJournalSubgoals + 1 subgoals.
+  EXPECT_EQ(snapshots, (std::vector<std::size_t>{1, 3, 7, 15, 31, 63}));
+  run.w.status().complete = true;
+  run.w.write(run.path);
+  EXPECT_FALSE(std::filesystem::exists(journalPath(run.path)));
+  // The same plan written whole in one go (the writer before journals): the same bytes.
+  PlanWriter whole(startPlan(smallHeader(), Eigen::VectorXd::Zero(1), Eigen::VectorXd::Zero(2)));
+  for (const Subgoal& s : run.w.plan().subgoals) {
+    const Plan& p = run.w.plan();
+    SubgoalBlock b{s, {}, {}, {}};
+    const std::size_t first = 1 + 2 * static_cast<std::size_t>(s.index);
+    b.samples.t.assign(p.trajectory.t.begin() + first, p.trajectory.t.begin() + first + 2);
+    for (int r = 0; r < kNumRobots; ++r)
+      b.samples.q[r].assign(p.trajectory.q[r].begin() + first,
+                            p.trajectory.q[r].begin() + first + 2);
+    b.grasps = {p.grasps[s.index]};
+    b.placements = {p.placements[s.index]};
+    whole.append(std::move(b));
+  }
+  whole.status() = run.w.plan().status;
+  whole.props() = run.w.plan().props;
+  EXPECT_EQ(readTextFile(run.path), whole.text());
+  EXPECT_EQ(toText(readPlanFile(run.path)), whole.text());
+}
+
+TEST(PlanJournal, ALastRecordCutAtAnyByteIsDroppedAndThePlanIsTheCheckpointBefore) {
+  JournalRun run;
+  for (int i = 0; i < 6; ++i) run.subgoal();  // the snapshot of 3 subgoals, records 4, 5, 6
+  const std::string journal = run.journal();
+  ASSERT_EQ(lines(journal), 4u);
+  const std::size_t last = journal.rfind('\n', journal.size() - 2) + 1;
+  const spdlog::level::level_enum level = spdlog::get_level();
+  spdlog::set_level(spdlog::level::err);  // not a warning for each cut
+  // Shortened a byte at a time (rewriting it for each cut costs a flush on ext4).
+  for (std::size_t cut = journal.size() - 1; cut >= last; --cut) {
+    std::filesystem::resize_file(journalPath(run.path), cut);
+    ASSERT_EQ(toText(readPlanFile(run.path)), run.texts[4]) << "cut at byte " << cut;
+  }
+  spdlog::set_level(level);
+  // Its bytes all there but one changed (a disk that lost a write): dropped too.
+  std::string flipped = journal;
+  flipped[last + 40] ^= 1;
+  run.setJournal(flipped);
+  EXPECT_EQ(toText(readPlanFile(run.path)), run.texts[4]);
+  run.setJournal(journal);
+  EXPECT_EQ(toText(readPlanFile(run.path)), run.texts[5]);
+  // The run resumed from the plan read goes on to the same file as one not interrupted.
+  run.setJournal(journal.substr(0, last + 7));
+  JournalRun resumed, straight;
+  resumed.w = PlanWriter(readPlanFile(run.path));
+  resumed.texts = {run.texts.begin(), run.texts.begin() + 5};
+  for (int i = 5; i < 9; ++i) resumed.subgoal();
+  for (int i = 0; i < 9; ++i) straight.subgoal();
+  EXPECT_EQ(resumed.texts, straight.texts);
+  resumed.w.write(resumed.path);
+  straight.w.write(straight.path);
+  EXPECT_EQ(readTextFile(resumed.path), readTextFile(straight.path));
+}
+
+TEST(PlanJournal, AStaleJournalIsIgnoredAndADamagedRecordBeforeTheLastIsAnError) {
+  JournalRun run;
+  for (int i = 0; i < 6; ++i) run.subgoal();
+  const std::string journal = run.journal();
+  // A kill between the snapshot of subgoal 7 and its new journal leaves the old journal.
+  run.subgoal();
+  ASSERT_EQ(lines(run.journal()), 1u);
+  run.setJournal(journal);
+  EXPECT_EQ(toText(readPlanFile(run.path)), run.texts[6]);
+  // A damaged record that is not the last one is not a kill's doing: refused, with its line.
+  JournalRun damaged;
+  for (int i = 0; i < 6; ++i) damaged.subgoal();
+  std::string bytes = damaged.journal();
+  bytes[bytes.find('\n', bytes.find('\n') + 1) - 5] ^= 1;  // in the first of 3 records (line 2)
+  damaged.setJournal(bytes);
+  try {
+    readPlanFile(damaged.path);
+    ADD_FAILURE() << "a damaged record was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.file(), journalPath(damaged.path) + ":2");
+    EXPECT_NE(std::string(e.what()).find("damaged record"), std::string::npos);
+  }
+  // A record that does not continue its plan (the one before it lost) is refused.
+  std::string other = damaged.journal();
+  other.erase(other.find('\n') + 1, other.find('\n', other.find('\n') + 1) - other.find('\n'));
+  damaged.setJournal(other);
+  EXPECT_THROW(readPlanFile(damaged.path), InputError);
 }
 
 /// The InputError's place for a document edited by `edit`, or "accepted".

@@ -96,10 +96,15 @@ verify::VerifyOptions verifyOptions(const VerifyArgs& a) {
 void addExportArgs(CLI::App* cmd, ExportArgs& a) {
   cmd->add_option("--design", a.design,
                   "design file (default: the plan's design.file, else its design.origin)");
-  addInteger(cmd, "--stride", a.options.stride,
-             "keep every K-th sample (switch samples are always kept)", 1, 1'000'000'000);
-  cmd->add_flag("--only-moving", a.options.only_moving,
-                "null for a shape whose pose equals the previous sample's");
+  addInteger(cmd, "--stride", a.stride,
+             "keep every K-th sample (switch samples are always kept; 1: every sample)", 1,
+             1'000'000'000);
+  auto* only_moving = cmd->add_flag("--only-moving", a.only_moving,
+                                    "null for a shape whose pose equals the previous sample's "
+                                    "(the default)");
+  cmd->add_flag("--all-poses", a.all_poses,
+                "every shape's pose in every sample (with --stride 1: the full form)")
+      ->excludes(only_moving);
 }
 
 namespace {
@@ -158,9 +163,11 @@ void addExport(CLI::App& app, int* exit_code) {
       if (a->frames.empty() && a->compas.empty())
         throw std::invalid_argument(
             "export: give --frames FILE, --compas FILE or both (see --help)");
-      if (a->frames.empty() && (cmd->count("--stride") > 0 || cmd->count("--only-moving") > 0))
+      if (a->frames.empty() && (cmd->count("--stride") > 0 || cmd->count("--only-moving") > 0 ||
+                                cmd->count("--all-poses") > 0))
         throw std::invalid_argument(
-            "export: --stride and --only-moving shape the frames: give --frames FILE (see --help)");
+            "export: --stride, --only-moving and --all-poses shape the frames: give --frames "
+            "FILE (see --help)");
       for (const std::string* out : {&a->frames, &a->compas})
         if (!out->empty()) requireWritable(*out);
       const verify::PlanContext plan = verify::loadPlan(a->plan, a->design, dataDir());
@@ -169,11 +176,12 @@ void addExport(CLI::App& app, int* exit_code) {
       if (!a->compas.empty()) compas = verify::exportCompas(plan);
       if (!a->frames.empty()) {
         // Streamed: the pavilion's full export is too big for a JSON tree.
+        const verify::FramesOptions options = a->framesOptions();
         writeFileAtomically(a->frames,
-                            [&](std::ostream& out) { verify::writeFrames(plan, a->options, out); });
-        std::printf("%s: frames of %d samples (stride %d%s) written\n", a->frames.c_str(),
-                    plan.numSamples(), a->options.stride,
-                    a->options.only_moving ? ", only moving" : "");
+                            [&](std::ostream& out) { verify::writeFrames(plan, options, out); });
+        std::printf("%s: frames of %d samples (stride %d, %s) written\n", a->frames.c_str(),
+                    plan.numSamples(), options.stride,
+                    options.only_moving ? "only moving" : "all poses");
       }
       if (compas) {
         writeFileAtomically(a->compas, compas->dump() + "\n");

@@ -28,12 +28,17 @@ void addVerifyArgs(CLI::App* cmd, VerifyArgs& a);
 /// The verifier's options of a (units converted).
 verify::VerifyOptions verifyOptions(const VerifyArgs& a);
 
-/// The options of `baustelle export` but the plan.
+/// The options of `baustelle export` but the plan. The frames are compact by default (every
+/// 4th sample, only moving shapes' poses: the pavilion's export is tens of MB, not 1.6 GB);
+/// `--stride 1 --all-poses` gives the full form, FramesOptions' own defaults.
 struct ExportArgs {
   std::string design, frames;
-  verify::FramesOptions options;
+  int stride = 4;
+  bool only_moving = false;  ///< --only-moving: the default, accepted for scripts that give it
+  bool all_poses = false;
+  verify::FramesOptions framesOptions() const { return {stride, !all_poses}; }
 };
-/// Adds --design, --stride, --only-moving to cmd (the CLI adds --frames, required).
+/// Adds --design, --stride, --only-moving, --all-poses to cmd (the CLI adds --frames, required).
 void addExportArgs(CLI::App* cmd, ExportArgs& a);
 
 }  // namespace baustelle::cli

@@ -324,8 +324,9 @@ void bindPlans(py::module_& m) {
             refuseDesignFlag(args.design);
             py::gil_scoped_release release;
             const verify::PlanContext context = contextOf(p);
-            writeFileAtomically(
-                path, [&](std::ostream& out) { verify::writeFrames(context, args.options, out); });
+            writeFileAtomically(path, [&](std::ostream& out) {
+              verify::writeFrames(context, args.framesOptions(), out);
+            });
           },
           py::arg("path"), py::arg("argv"))
       .def(

@@ -115,7 +115,7 @@ done
 
 # Bad input: one line naming the file (or the option) and the problem, exit code 2.
 expect_exit 2 "give --frames FILE, --compas FILE or both" -- "$BIN" export "$P"
-expect_exit 2 "--stride and --only-moving shape the frames" -- \
+expect_exit 2 "--stride, --only-moving and --all-poses shape the frames" -- \
   "$BIN" export "$P" --compas "$TMP/x.json" --stride 5
 expect_exit 2 "missing.json: cannot read" -- "$BIN" export "$TMP/missing.json" --compas "$TMP/x.json"
 echo '{"format": "baustelle-plan", "version": 1,' >"$TMP/broken.json"

@@ -57,12 +57,22 @@ expect_exit 2 "/trajectory: missing key \"t\"" -- "$BIN" verify "$TMP/no_t.json"
   fail "generate wall"
 expect_exit 2 "/design/hash" -- "$BIN" verify "$P" --design "$TMP/wall.json"
 
-# Export.
-expect_exit 0 "written" -- "$BIN" export "$P" --frames "$TMP/frames.json"
+# Export: compact by default (every 4th sample and the switch samples, a pose only for a shape
+# that moved), the full form with --stride 1 --all-poses.
+expect_exit 0 "stride 4, only moving\) written" -- "$BIN" export "$P" --frames "$TMP/compact.json"
+jq -e --slurpfile plan "$P" '.format == "baustelle-frames" and .version == 1 and
+       (.samples | length) < ($plan[0].trajectory.t | length) and
+       (.shapes | length) > 376 and (.samples[0].poses | length) == (.shapes | length) and
+       ([.samples[1].poses[] | select(. == null)] | length) > 300' \
+  "$TMP/compact.json" >/dev/null || fail "compact frames document"
+expect_exit 0 "stride 1, all poses\) written" -- "$BIN" export "$P" --frames "$TMP/frames.json" \
+  --stride 1 --all-poses
 jq -e --slurpfile plan "$P" '.format == "baustelle-frames" and .version == 1 and
        (.samples | length) == ($plan[0].trajectory.t | length) and
-       (.shapes | length) > 376 and (.samples[0].poses | length) == (.shapes | length)' \
-  "$TMP/frames.json" >/dev/null || fail "frames document"
+       (.shapes | length) > 376 and (.samples[0].poses | length) == (.shapes | length) and
+       ([.samples[].poses[] | select(. == null)] | length) == 0' \
+  "$TMP/frames.json" >/dev/null || fail "full frames document"
+expect_exit 2 "excludes" -- "$BIN" export "$P" --frames "$TMP/x.json" --all-poses --only-moving
 expect_exit 0 "written" -- "$BIN" export "$P" --frames "$TMP/small.json" --stride 10 --only-moving
 jq -e '(.samples | length) < 40 and ([.samples[1].poses[] | select(. == null)] | length) > 300' \
   "$TMP/small.json" >/dev/null || fail "strided, only-moving frames"

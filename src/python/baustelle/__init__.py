@@ -196,7 +196,8 @@ def verify(plan: Plan, **options) -> VerifyReport:
 
 
 def _export_frames(self: Plan, path, **options) -> None:
-    """``baustelle export PLAN --frames path`` (options: stride, only_moving)."""
+    """``baustelle export PLAN --frames path`` (options: stride, default 4, and all_poses; the
+    defaults are compact, stride=1, all_poses=True the full form)."""
     self._export_frames(_os.fspath(path), _flags(_core._export_flags(), "export_frames", options))
 
 

@@ -246,6 +246,7 @@ int runOne(const std::string& out, const std::string& id, int concurrent) {
                       (dir / "started").string());
   // A killed run's outputs would pass for this run's: it starts from nothing.
   fs::remove(dir / "plan.json");
+  fs::remove(plan::journalPath((dir / "plan.json").string()));
   fs::remove(dir / "verify.json");
   const std::string self = selfPath();
   const std::string plan = (dir / "plan.json").string();

@@ -425,7 +425,7 @@ void applyJournal(Plan& plan, std::string_view snapshot, const std::string& file
     if (!record && last && line > 1) {
       spdlog::warn(
           "{}: the last record ({} bytes) is incomplete, as a run killed while writing it "
-          "leaves it: dropped (the plan goes on to subgoal {})",
+          "leaves it: dropped (the plan is its {} subgoals before it)",
           where, bytes.size() - begin, plan.subgoals.size());
       return;
     }

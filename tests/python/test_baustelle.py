@@ -89,7 +89,8 @@ def test_verify_and_export(py_plan, tmp_path):
     # Compact by default (a shape's pose only where it moved); all_poses, stride=1: every one.
     p.export_frames(tmp_path / "compact.json")
     p.export_frames(tmp_path / "full.json", stride=1, all_poses=True)
-    compact, full = (json.loads(tmp_path.joinpath(f).read_text()) for f in ("compact.json", "full.json"))
+    compact, full = (json.loads(tmp_path.joinpath(f).read_text())
+                     for f in ("compact.json", "full.json"))
     assert len(full["samples"]) == len(p.robots["crane"].times) > len(compact["samples"])
     assert None in compact["samples"][1]["poses"]
     assert all(pose is not None for s in full["samples"] for pose in s["poses"])

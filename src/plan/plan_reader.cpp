@@ -424,8 +424,8 @@ void applyJournal(Plan& plan, std::string_view snapshot, const std::string& file
     const std::string where = fmt::format("{}:{}", file, line);
     if (!record && last && line > 1) {
       spdlog::warn(
-          "{}: the last record ({} bytes) is incomplete, as a run killed while writing it "
-          "leaves it: dropped (the plan is its {} subgoals before it)",
+          "{}: the last record ({} bytes) is incomplete, as a run killed (or still) writing "
+          "it leaves it: dropped (the plan is its {} subgoals before it)",
           where, bytes.size() - begin, plan.subgoals.size());
       return;
     }
@@ -441,7 +441,7 @@ void applyJournal(Plan& plan, std::string_view snapshot, const std::string& file
       if (r.string(doc, "plan", "") != fnv1a64(snapshot)) {
         spdlog::warn(
             "{}: continues another version of the plan file (a run stopped between "
-            "writing the two): ignored",
+            "writing the two, or one that wrote a new plan file after it was read): ignored",
             file);
         return;
       }

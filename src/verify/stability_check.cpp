@@ -111,10 +111,10 @@ StabilityCheck checkStability(const PlanContext& c, const VerifyOptions& o) {
   const auto standing = [&](int subgoal, bool after) {
     std::vector<PointSupport> s;
     for (std::size_t k = 0; k < supports.size(); ++k) {
+      // During the subgoal, or after it once the crew has taken out the props it frees.
       const plan::PropRecord& r = c.plan.props[supports[k].id];
-      const bool removed =
-          r.removed_after >= 0 && (after ? r.removed_after <= subgoal : r.removed_after < subgoal);
-      if (r.installed_before <= subgoal && !removed) s.push_back(supports[k]);
+      if (r.standsDuring(subgoal) && !(after && r.removed_after == subgoal))
+        s.push_back(supports[k]);
     }
     return s;
   };

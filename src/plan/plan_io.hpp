@@ -55,6 +55,8 @@ inline constexpr int kMaxJournalSubgoals = 32;
 std::string toText(const Plan& plan);
 /// toText parsed: for tools and tests that edit a plan as JSON.
 nlohmann::json toJson(const Plan& plan);
+/// One entry of the file's "props" (docs/plan-format.md), for the files that quote it.
+nlohmann::json toJson(const PropRecord& prop);
 /// Writes toText(plan) to path atomically.
 void writePlanFile(const Plan& plan, const std::string& path);
 

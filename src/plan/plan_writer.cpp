@@ -130,15 +130,7 @@ json statisticsJson(const Statistics& s) {
 
 json propsJson(const std::vector<PropRecord>& props) {
   json out = json::array();
-  for (const PropRecord& p : props)
-    out.push_back({{"id", p.id},
-                   {"part", p.part},
-                   {"site", p.site},
-                   {"top", p.top},
-                   {"installed_before", p.installed_before},
-                   {"removed_after", p.removed_after},
-                   {"t_installed", p.t_installed},
-                   {"t_removed", p.t_removed}});
+  for (const PropRecord& p : props) out.push_back(toJson(p));
   return out;
 }
 
@@ -290,6 +282,17 @@ std::string journalPath(const std::string& plan_path) { return plan_path + ".jou
 std::string toText(const Plan& plan) { return PlanWriter(plan).text(); }
 
 json toJson(const Plan& plan) { return json::parse(toText(plan)); }
+
+json toJson(const PropRecord& p) {
+  return {{"id", p.id},
+          {"part", p.part},
+          {"site", p.site},
+          {"top", p.top},
+          {"installed_before", p.installed_before},
+          {"removed_after", p.removed_after},
+          {"t_installed", p.t_installed},
+          {"t_removed", p.t_removed}};
+}
 
 void writePlanFile(const Plan& plan, const std::string& path) { PlanWriter(plan).write(path); }
 

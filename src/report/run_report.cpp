@@ -15,6 +15,7 @@
 #include "core/error.hpp"
 #include "core/file.hpp"
 #include "geometry/convex.hpp"
+#include "plan/plan_io.hpp"
 #include "report/design_picture.hpp"
 #include "report/svg_chart.hpp"
 #include "stability/props.hpp"
@@ -83,14 +84,7 @@ double propRadius(const plan::Plan& plan) {
 
 json propsJson(const plan::Plan& plan) {
   json props = json::array();
-  for (const plan::PropRecord& r : plan.props)
-    props.push_back({{"id", r.id},
-                     {"part", r.part},
-                     {"top", r.top},
-                     {"installed_before", r.installed_before},
-                     {"removed_after", r.removed_after},
-                     {"t_installed", r.t_installed},
-                     {"t_removed", r.t_removed}});
+  for (const plan::PropRecord& r : plan.props) props.push_back(plan::toJson(r));
   return props;
 }
 

@@ -9,6 +9,7 @@
 
 #include "core/error.hpp"
 #include "design/io_compas.hpp"
+#include "plan/plan_io.hpp"
 
 namespace baustelle::verify {
 
@@ -141,12 +142,10 @@ std::vector<json> nodeAttributes(const PlanContext& c) {
     if (p < 0)
       throw InputError(c.file, fmt::format("/props/{}/part", k),
                        fmt::format("no part \"{}\" in design {}", prop.part, c.design.name));
-    nodes[p]["props"].push_back({{"id", prop.id},
-                                 {"top", prop.top},
-                                 {"installed_before", prop.installed_before},
-                                 {"removed_after", prop.removed_after},
-                                 {"t_installed", prop.t_installed},
-                                 {"t_removed", prop.t_removed}});
+    json record = plan::toJson(prop);  // the plan file's, less what the node says already
+    record.erase("part");
+    record.erase("site");
+    nodes[p]["props"].push_back(std::move(record));
   }
   return nodes;
 }

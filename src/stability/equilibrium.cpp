@@ -85,7 +85,6 @@ struct EquilibriumSolver::Impl {
   std::vector<int> iface_begin, iface_end, iface_cap_row;
   std::map<int, PointSupport> supports;  ///< by id: every support with a column
   std::map<int, int> support_column;     ///< by id
-  std::vector<int> cut_columns;          ///< support columns the last applySupports bounded
   LinearProgram lp;
   ClpHandle clp;
   bool solved_once = false;
@@ -513,10 +512,10 @@ struct EquilibriumSolver::Impl {
   // Gives the state exactly the requested supports under free parts: new ones get a column at
   // zero (nonbasic: the basis stays primal feasible), the others' upper bounds become their
   // capacity or 0. A bound cut under a basic column's value leaves the basis primal infeasible;
-  // the primal simplex that follows repairs it.
-  // Returns whether it only cut bounds (no support added or given back): the basis then stays
-  // dual feasible.
-  bool applySupports(std::span<const PointSupport> requested) {
+  // the simplex that follows (run()) repairs it.
+  // Returns the support columns whose bounds it cut when that is all it changed (no support
+  // added or given back: the basis then stays dual feasible), nullopt otherwise.
+  std::optional<std::vector<int>> applySupports(std::span<const PointSupport> requested) {
     std::map<int, const PointSupport*> wanted;
     for (const PointSupport& s : requested) {
       if (isFree(s.part)) wanted[s.id] = &s;
@@ -545,19 +544,22 @@ struct EquilibriumSolver::Impl {
         clp->primalColumnSolution()[c] = 0.0;
       }
     }
-    bool cut = false, released = lp.numCols() > old_cols;
-    cut_columns.clear();
+    std::vector<int> cut;
+    bool released = lp.numCols() > old_cols;
     for (const auto& [id, c] : support_column) {
       const auto w = wanted.find(id);
       const double upper = w == wanted.end() ? 0.0 : w->second->capacity / f0;
       if (lp.col_upper[c] != upper) {
-        if (upper < lp.col_upper[c]) cut_columns.push_back(c);
-        (upper < lp.col_upper[c] ? cut : released) = true;
+        if (upper < lp.col_upper[c])
+          cut.push_back(c);
+        else
+          released = true;
         lp.col_upper[c] = upper;
         clp->setColumnUpper(c, upper);
       }
     }
-    return cut && !released;
+    if (cut.empty() || released) return std::nullopt;
+    return cut;
   }
 
   EquilibriumResult extract(bool warm) const {
@@ -657,10 +659,12 @@ EquilibriumResult EquilibriumSolver::solve(std::span<const int> parts, std::span
   return *run(parts, fixed, supports, false);
 }
 
-bool EquilibriumSolver::stands(std::span<const int> parts, std::span<const int> fixed,
-                               std::span<const PointSupport> supports) {
-  const std::optional<EquilibriumResult> r = run(parts, fixed, supports, true);
-  return r && r->stands;
+std::optional<EquilibriumResult> EquilibriumSolver::standing(
+    std::span<const int> parts, std::span<const int> fixed,
+    std::span<const PointSupport> supports) {
+  std::optional<EquilibriumResult> r = run(parts, fixed, supports, true);
+  if (r && !r->stands) r.reset();
+  return r;
 }
 
 std::optional<EquilibriumResult> EquilibriumSolver::run(std::span<const int> parts,
@@ -679,11 +683,12 @@ std::optional<EquilibriumResult> EquilibriumSolver::run(std::span<const int> par
     // simplex repairs it. For a verdict (a removal try, which mostly fails) that took as long
     // as a cut bound under the primal simplex (thousands of pivots, 0.5 s at 80 parts);
     // pricing the prop's force instead and staying primal feasible is about twice as fast.
-    const bool only_cut = im.applySupports(supports) && !grew;
+    const std::optional<std::vector<int>> cut = im.applySupports(supports);
+    const bool only_cut = cut && !grew;
     if (only_cut && verdict_only) {
       // Stands without them iff they can be unloaded: their bounds given back, each unit of
       // their force priced as a prop's, the primal simplex goes on from a feasible basis.
-      for (const int c : im.cut_columns) {
+      for (const int c : *cut) {
         im.clp->setColumnUpper(c, im.supports.at(im.lp.columns[c].vertex).capacity / im.f0);
         im.clp->setObjectiveCoefficient(c, im.prop_weight);
       }
@@ -691,7 +696,7 @@ std::optional<EquilibriumResult> EquilibriumSolver::run(std::span<const int> par
       const double load = im.lp.load_weight > 0 ? im.lp.load_weight : 1.0;
       const bool stands = im.clp->isProvenOptimal() &&
                           im.clp->objectiveValue() * im.f0 / load <= options_.tolerance;
-      for (const int c : im.cut_columns) {
+      for (const int c : *cut) {
         im.clp->setObjectiveCoefficient(c, 0.0);
         im.clp->setColumnUpper(c, 0.0);
       }

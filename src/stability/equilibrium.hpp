@@ -203,13 +203,14 @@ class EquilibriumSolver {
   /// std::invalid_argument like equilibriumLp.
   EquilibriumResult solve(std::span<const int> parts, std::span<const int> fixed = {},
                           std::span<const PointSupport> supports = {});
-  /// Whether the state stands, as solve() says, and nothing else. Where solve() would repair
-  /// the basis with the dual simplex (supports taken away, nothing added), this gives their
-  /// bounds back, prices their force as a prop's and goes on with the primal simplex from the
-  /// feasible basis; after a "no" the solver has no state to go on from: the next solve is cold
-  /// unless it restores a checkpoint.
-  bool stands(std::span<const int> parts, std::span<const int> fixed = {},
-              std::span<const PointSupport> supports = {});
+  /// solve()'s result when the state stands, nullopt when it does not. Where solve() would
+  /// repair the basis with the dual simplex (supports taken away, nothing added), this gives
+  /// their bounds back, prices their force as a prop's and goes on with the primal simplex from
+  /// the feasible basis; after a "no" the solver has no state to go on from: the next solve is
+  /// cold unless it restores a checkpoint.
+  std::optional<EquilibriumResult> standing(std::span<const int> parts,
+                                            std::span<const int> fixed = {},
+                                            std::span<const PointSupport> supports = {});
   /// Forgets the previous state (the next solve is cold).
   void reset();
   /// Remembers the current (solved) state, its LP and basis.
@@ -224,8 +225,8 @@ class EquilibriumSolver {
 
  private:
   struct Impl;
-  /// solve() and stands(): nullopt when verdict_only stopped before the optimum (it does not
-  /// stand).
+  /// solve() and standing(): nullopt when verdict_only stopped before the optimum (it does
+  /// not stand).
   std::optional<EquilibriumResult> run(std::span<const int> parts, std::span<const int> fixed,
                                        std::span<const PointSupport> supports, bool verdict_only);
   friend LinearProgram equilibriumLp(const StabilityModel&, std::span<const int>,

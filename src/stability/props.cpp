@@ -1,5 +1,4 @@
 #include "stability/props.hpp"
-#include "core/stopwatch.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -152,8 +151,7 @@ void Shoring::setBase(std::span<const int> parts, std::span<const int> props) {
     solver_.restoreCheckpoint();
   else
     solver_.reset();
-  const Stopwatch clock;
-  const EquilibriumResult r = solver_.solve(parts, {}, supportsOf(props));
+  solver_.solve(parts, {}, supportsOf(props));
   solver_.saveCheckpoint();
 }
 
@@ -165,10 +163,6 @@ EquilibriumResult Shoring::check(std::span<const int> parts, std::span<const int
   std::sort(sorted.begin(), sorted.end());
   if (!base.empty() && std::includes(sorted.begin(), sorted.end(), base.begin(), base.end()))
     solver_.restoreCheckpoint();
-  return solveHere(parts, props);
-}
-
-EquilibriumResult Shoring::solveHere(std::span<const int> parts, std::span<const int> props) {
   const Stopwatch clock;
   EquilibriumResult r = solver_.solve(parts, {}, supportsOf(props));
   ++counts_.checks;
@@ -278,11 +272,11 @@ std::vector<int> Shoring::removable(std::span<const int> parts, std::span<const 
     } else {
       solver_.restoreCheckpoint();
       const Stopwatch clock;
-      const bool stands = solver_.stands(parts, {}, supportsOf(without));
+      std::optional<EquilibriumResult> r = solver_.standing(parts, {}, supportsOf(without));
       ++counts_.checks;
       counts_.check_seconds += clock.seconds();
-      if (!stands) continue;
-      now = solveHere(parts, without);  // its forces, for the next prop
+      if (!r) continue;
+      now = std::move(*r);  // its forces, for the next prop
     }
     kept = std::move(without);
     out.push_back(j);

@@ -99,8 +99,6 @@ class Shoring {
 
  private:
   std::vector<PointSupport> supportsOf(std::span<const int> props) const;
-  /// check() on from the solver's current state, not from the base.
-  EquilibriumResult solveHere(std::span<const int> parts, std::span<const int> props);
   std::optional<NewProps> solveIntegerProgram(std::span<const int> parts,
                                               std::span<const int> props,
                                               std::span<const int> candidates);

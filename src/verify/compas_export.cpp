@@ -112,14 +112,13 @@ json jointTrajectory(const PlanContext& c, const PlanPhase& phase, int r,
 // The placements in time order, each part's first only (a part placed twice is the verifier's
 // business).
 std::vector<const PlanPlacement*> placementsInOrder(const PlanContext& c) {
-  std::vector<const PlanPlacement*> all;
-  for (const PlanPlacement& pl : c.placements) all.push_back(&pl);
-  std::stable_sort(all.begin(), all.end(),
-                   [](const PlanPlacement* a, const PlanPlacement* b) { return a->t < b->t; });
   std::vector<const PlanPlacement*> out;
-  std::set<int> seen;
-  for (const PlanPlacement* pl : all)
-    if (seen.insert(pl->part).second) out.push_back(pl);
+  std::vector<char> seen(c.numParts(), 0);
+  for (const int k : c.placementOrder()) {
+    const PlanPlacement& pl = c.placements[k];
+    if (!seen[pl.part]) out.push_back(&pl);
+    seen[pl.part] = 1;
+  }
   return out;
 }
 

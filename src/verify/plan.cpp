@@ -206,4 +206,12 @@ PlanContext loadPlan(const std::string& plan_path, const std::string& design_ove
   return planContext(plan::readPlanFile(plan_path), plan_path, design_override, data_dir);
 }
 
+std::vector<int> PlanContext::placementOrder() const {
+  std::vector<int> order(placements.size());
+  for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
+  std::stable_sort(order.begin(), order.end(),
+                   [&](int a, int b) { return placements[a].t < placements[b].t; });
+  return order;
+}
+
 }  // namespace baustelle::verify

@@ -83,6 +83,8 @@ struct PlanContext {
   std::vector<int> unplaced;  ///< parts listed in "unplaced"
   int numSamples() const { return static_cast<int>(t.size()); }
   int numParts() const { return design.size(); }
+  /// Indices of placements in time order (file order for ties).
+  std::vector<int> placementOrder() const;
 };
 
 /// Reads and validates the plan at plan_path, loads the design (design_override when not empty,

@@ -121,10 +121,7 @@ StabilityCheck checkStability(const PlanContext& c, const VerifyOptions& o) {
 
   // The states in placement order (a part placed twice counts once), and after the last
   // placement of each subgoal the state the crew leaves when it has removed its props.
-  std::vector<int> order(c.placements.size());
-  for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
-  std::stable_sort(order.begin(), order.end(),
-                   [&](int a, int b) { return c.placements[a].t < c.placements[b].t; });
+  const std::vector<int> order = c.placementOrder();
   const StabilityModel model = makeStabilityModel(c.design);
   // Without props, the whole order in two warm-started runs on two threads.
   std::vector<EquilibriumResult> sequence;

@@ -321,18 +321,9 @@ class Verifier {
     }
   }
 
-  // Placement order (by time, file order for ties).
-  std::vector<int> placementOrder() const {
-    std::vector<int> order(c_.placements.size());
-    for (std::size_t k = 0; k < order.size(); ++k) order[k] = static_cast<int>(k);
-    std::stable_sort(order.begin(), order.end(),
-                     [&](int a, int b) { return c_.placements[a].t < c_.placements[b].t; });
-    return order;
-  }
-
   void checkSupport() {
     std::vector<double> placed_at(c_.numParts(), kInf);
-    for (const int k : placementOrder()) {
+    for (const int k : c_.placementOrder()) {
       const PlanPlacement& pl = c_.placements[k];
       const int p = pl.part;
       if (!(placed_at[p] < kInf)) {

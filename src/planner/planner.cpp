@@ -340,16 +340,14 @@ class Planner {
     counts.seconds[static_cast<int>(BoundKind::kStab)] += logic.seconds();
 
     const std::vector<int> placed = placedList();
-    CertifiedOrder lazy(all, [&](Candidate& c) {
+    // Uncertified (--stability rank) every candidate is admitted without props: the rank order.
+    CertifiedOrder order(all, [&](Candidate& c) {
+      if (!shoring_) return true;
       const Stopwatch clock;
       const bool ok = certify(c, placed);
       counts.seconds[static_cast<int>(BoundKind::kStab)] += clock.seconds();
       return ok;
     });
-    const auto nextCandidate = [&](std::size_t c) -> const Candidate* {
-      if (shoring_) return lazy.next();
-      return c < all.size() ? &all[c] : nullptr;
-    };
     komo::StartState start{last_crane_, last_mobile_};
     start.mobile_released = !placed.empty();
     start.release_direction = last_release_;
@@ -358,7 +356,7 @@ class Planner {
         a.cancelled = true;
         return a;
       }
-      const Candidate* next = nextCandidate(c);
+      const Candidate* next = order.next();
       if (next == nullptr) break;
       const Candidate& cand = *next;
       ++a.candidates.evaluated;

@@ -69,8 +69,7 @@ TEST(ExportCompas, ReadsBackAsTheDesignWithThePlansOrderAndSteps) {
 // The whole pavilion (376 cassettes, two of them placed by the fixture's plan): every block
 // reads back with its vertices and ground flag; the two placed ones have their order.
 TEST(ExportCompas, ThePavilionFixtureReadsBackBlockForBlock) {
-  const PlanContext c =
-      planFromJson(test::pavilionPlan(), "fixture.plan.json", "", test::dataDir());
+  const PlanContext c = test::pavilionContext(test::pavilionPlan());
   const json doc = written(c);
   const Design back = parseDesign(doc.dump(), "pavilion.compas.json");
   ASSERT_EQ(back.size(), 376);

@@ -27,8 +27,7 @@ int shapeIndex(const nlohmann::json& frames, const std::string& name) {
 }
 
 TEST(ExportFrames, PosesFollowTheGraspsAndStock) {
-  const PlanContext c =
-      planFromJson(test::pavilionPlan(), "fixture.plan.json", "", test::dataDir());
+  const PlanContext c = test::pavilionContext(test::pavilionPlan());
   const nlohmann::json f = exportFrames(c);
   EXPECT_EQ(f["format"], "baustelle-frames");
   EXPECT_EQ(f["version"], 1);
@@ -72,8 +71,7 @@ TEST(ExportFrames, PosesFollowTheGraspsAndStock) {
 }
 
 TEST(ExportFrames, StrideKeepsSwitchesAndOnlyMovingNullsStillShapes) {
-  const PlanContext c =
-      planFromJson(test::pavilionPlan(), "fixture.plan.json", "", test::dataDir());
+  const PlanContext c = test::pavilionContext(test::pavilionPlan());
   const nlohmann::json f = exportFrames(c, {.stride = 10, .only_moving = true});
   const auto& samples = f["samples"];
   EXPECT_LT(samples.size(), static_cast<std::size_t>(c.numSamples()) / 5);
@@ -99,8 +97,7 @@ TEST(ExportFrames, StrideKeepsSwitchesAndOnlyMovingNullsStillShapes) {
 }
 
 TEST(ExportFrames, StreamedTextEqualsTheDocument) {
-  const PlanContext c =
-      planFromJson(test::pavilionPlan(), "fixture.plan.json", "", test::dataDir());
+  const PlanContext c = test::pavilionContext(test::pavilionPlan());
   const FramesOptions options{.stride = 3, .only_moving = true};
   std::ostringstream out;
   writeFrames(c, options, out);

@@ -155,4 +155,14 @@ inline nlohmann::json pavilionPlan() {
   return plan;
 }
 
+/// The verifier's context of the pavilion fixture or a test's change of it: with the design in
+/// memory while the plan's design record is the fixture's (generating the 376 parts again for
+/// every context was most of verify_test's time under ASan), else read as loadPlan reads it.
+inline PlanContext pavilionContext(const nlohmann::json& plan,
+                                   const std::string& file = "fixture.plan.json") {
+  if (plan.contains("design") && plan["design"] == pavilionPlan()["design"])
+    return planContext(plan::fromJson(plan, file), file, pavilion(), dataDir());
+  return planFromJson(plan, file, "", dataDir());
+}
+
 }  // namespace baustelle::verify::test

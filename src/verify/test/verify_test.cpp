@@ -17,9 +17,7 @@ namespace {
 using test::dataDir;
 using test::pavilionPlan;
 
-PlanContext context(const nlohmann::json& plan) {
-  return planFromJson(plan, "fixture.plan.json", "", dataDir());
-}
+PlanContext context(const nlohmann::json& plan) { return test::pavilionContext(plan); }
 
 VerifyOptions partialOptions() {
   VerifyOptions o;

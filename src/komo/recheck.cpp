@@ -74,7 +74,14 @@ class Checker {
     if (sol_.kind == ProblemKind::kFull) {
       // substeps samples per slice interval, then bisection wherever the clearance at both ends
       // of a piece does not prove that nothing can meet inside it (file comment). The start is
-      // not checked (it is the previous subgoal's end) and counts as clearance 0.
+      // the previous subgoal's end, checked then, and counts as clearance 0; only the props
+      // installed since are new to it.
+      if (std::any_of(scene_.statics.begin(), scene_.statics.end(),
+                      [](const StaticObject& o) { return o.prop; })) {
+        props_only_ = true;
+        sample(0, 0.0);
+        props_only_ = false;
+      }
       const int sub = std::max(1, o_.substeps);
       double d_prev = 0.0;
       for (int t = 0; t + 1 < S; ++t) {
@@ -258,9 +265,10 @@ class Checker {
       // are farther than that, which caps the clearance (a lower bound stays one).
       scene_.collision.overlapping(a.box, kBroadphase, stack_, [&](int id) {
         const StaticObject& so = scene_.statics[id];
-        if (so.robot < 0 || so.robot != a.robot)
+        if ((so.robot < 0 || so.robot != a.robot) && (so.prop || !props_only_))
           pair(*a.shape, a.X, a.box, so.shape, so.X_WS, so.box, *a.name, so.name, time);
       });
+      if (props_only_) continue;
       clearance_ = std::min(clearance_, kBroadphase);
       for (const Thing& b : resting_)
         pair(*a.shape, a.X, a.box, *b.shape, b.X, b.box, *a.name, *b.name, time);
@@ -402,7 +410,8 @@ class Checker {
   const std::string ground_name_ = "the ground";
   std::vector<PartTrack> tracks_;
   RecheckReport report_;
-  double clearance_ = 0;  // of the current sample (see sample)
+  double clearance_ = 0;     // of the current sample (see sample)
+  bool props_only_ = false;  // sample checks the props alone (the start of P_full)
   int refinements_ = 0;
   // Moving things (robot bodies, held parts) and parts at rest of the current sample (reused).
   struct Thing {

@@ -5,10 +5,11 @@
 //   - collisions at every sample: P_full at substeps x finer time resolution, and bisected where
 //     the clearance does not prove the gap between two samples free (joints linearly
 //     interpolated between slices), P_seq/P_pose at the slices; every moving robot body and every
-//     held part against the placed and stocked parts, the crane's mast, the ground (as a large
-//     box), the other robot and the other held parts; a pair fails when it penetrates by more than
-//     penetration_tolerance (robot self-pairs and the bodies that touch the ground by design are
-//     not checked);
+//     held part against the placed and stocked parts, the crane's mast, the temporary props, the
+//     ground (as a large box), the other robot and the other held parts; a pair fails when it
+//     penetrates by more than penetration_tolerance (robot self-pairs and the bodies that touch
+//     the ground by design are not checked); P_full's start (the previous subgoal's end) against
+//     the props only: the crew may have installed one where a robot stands;
 //   - joint limits at every sample;
 //   - each part's pose at its mode switches: in the stock at pick, the same from both holders at
 //     the handover, at its target at place (within position and angle tolerances): the one grasp

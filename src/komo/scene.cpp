@@ -6,6 +6,7 @@
 
 #include <fmt/format.h>
 
+#include "plan/prop_body.hpp"
 #include "robot/data.hpp"
 #include "robot/kinematics.hpp"
 
@@ -76,7 +77,7 @@ bool Scene::touches(int a, int b) const {
 
 Scene makeScene(const Design& design, const RobotModel& crane, const RobotModel& mobile,
                 const SiteLayout& layout, std::span<const int> placed, std::span<const int> active,
-                const SceneOptions& options) {
+                const SceneOptions& options, std::span<const SceneProp> props) {
   const int n = design.size();
   if (static_cast<int>(layout.X_WP_stock.size()) != n)
     throw std::invalid_argument("komo: the site layout was computed for another design");
@@ -164,10 +165,24 @@ Scene makeScene(const Design& design, const RobotModel& crane, const RobotModel&
       s.statics.push_back(std::move(o));
     }
   }
+  for (const SceneProp& prop : props) {
+    if (prop.part < 0 || prop.part >= n)
+      throw std::invalid_argument(fmt::format("komo: prop {} under bad part {}", prop.id, prop.part));
+    const std::optional<plan::PropBody> body =
+        plan::propBody(prop.top_W, options.prop_radius, &design.parts[prop.part]);
+    if (!body) continue;
+    StaticObject o;
+    o.shape = body->shape;
+    o.X_WS = body->X_WS;
+    o.box = boundingBox(o.shape, o.X_WS);
+    o.prop = true;
+    o.name = fmt::format("prop {} (under {})", prop.id, design.parts[prop.part].id);
+    s.statics.push_back(std::move(o));
+  }
   for (int i = 0; i < static_cast<int>(s.statics.size()); ++i) {
     const StaticObject& o = s.statics[i];
-    s.collision.add(
-        CollisionObject{o.shape, o.X_WS, o.part >= 0 ? o.part : robotOwner(o.robot), i});
+    const int owner = o.part >= 0 ? o.part : o.prop ? kPropOwner : robotOwner(o.robot);
+    s.collision.add(CollisionObject{o.shape, o.X_WS, owner, i});
   }
   for (int r = 0; r < kNumRobots; ++r) s.allowed.allowOwners(robotOwner(r), robotOwner(r));
   return s;

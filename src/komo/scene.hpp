@@ -3,8 +3,8 @@
 // built for it: the two robots (models, base poses, tool frames), the design's parts at part
 // scale with their stock and target poses, which parts are already placed, which parts the
 // subgoal moves (the active parts), and a static collision world (placed parts, stocked parts
-// that the subgoal does not move, the crane's fixed mast) with a bounding-volume hierarchy over
-// it (collision/scene.hpp). The ground (z = 0) is handled analytically (groundDistance).
+// that the subgoal does not move, the crane's fixed mast, the temporary props standing through
+// the subgoal) with a bounding-volume hierarchy over it (collision/scene.hpp). The ground (z = 0) is handled analytically (groundDistance).
 //
 // Frames: W world (z up, ground z = 0), B a robot's root, H a robot's tool (holder) frame, P a
 // part frame (the design's; geometry is scaled about the part's volume centroid), S a shape frame.
@@ -39,6 +39,16 @@ struct SceneOptions {
   /// Robot collision bodies that touch the ground by design (never checked against it): the
   /// mobile base and its telescopic mast (see data/robots/mobile.urdf).
   std::vector<std::string> ground_contact_bodies = {"mobile_base/base", "mobile_mast/mast"};
+  /// m: the temporary props' radius (--prop-radius; their solid is plan/prop_body.hpp's).
+  double prop_radius = 0.05;
+};
+
+/// A temporary prop that stands through the subgoal (issue 14): an obstacle of the static world
+/// for both robots and the held parts, whose solid stays clear of the part it carries.
+struct SceneProp {
+  std::string id;  ///< for messages: the plan's prop id
+  int part = -1;   ///< the part it carries (design index)
+  Vec3 top_W = Vec3::Zero();
 };
 
 /// One robot instance in the scene.
@@ -69,12 +79,15 @@ struct StaticObject {
   Aabb box;        ///< world box of the shape
   int part = -1;   ///< design index for parts, -1 otherwise (robot bodies)
   int robot = -1;  ///< owner robot of a fixed robot body (never checked against its own robot)
+  bool prop = false;  ///< a temporary prop
   std::string name;
 };
 
 /// Collision owners of the robots' bodies (parts are owned by their design index): a robot's
 /// fixed bodies (the crane's mast) never collide with its own moving ones.
 inline int robotOwner(int robot) { return -10 - robot; }
+/// The collision owner of the temporary props.
+inline constexpr int kPropOwner = -20;
 
 /// The scene of one subgoal (see the file comment). Build with makeScene; read-only afterwards.
 struct Scene {
@@ -113,13 +126,13 @@ struct Scene {
 
 /// Builds the scene: robots with the layout's base poses and limits (the mobile robot's base x, y
 /// narrowed to the site), parts scaled by options.part_scale, `placed` parts at their targets and
-/// every other part not in `active` at its stock pose in the static world; the active parts'
-/// insertions in the order given (each after the placed parts and the active ones before it).
-/// Throws std::invalid_argument for a bad part index, a part both placed and active, or a missing
-/// tool frame.
+/// every other part not in `active` at its stock pose in the static world, and the props (of
+/// options.prop_radius); the active parts' insertions in the order given (each after the placed
+/// parts and the active ones before it). Throws std::invalid_argument for a bad part index, a
+/// part both placed and active, or a missing tool frame.
 Scene makeScene(const Design& design, const RobotModel& crane, const RobotModel& mobile,
                 const SiteLayout& layout, std::span<const int> placed, std::span<const int> active,
-                const SceneOptions& options = {});
+                const SceneOptions& options = {}, std::span<const SceneProp> props = {});
 
 /// The start of a subgoal: both robots' configurations at slice 0.
 struct StartState {

@@ -63,6 +63,7 @@ class Planner {
     scene_options_.part_scale = options.part_scale;
     scene_options_.crane_tool = site.crane_tool;
     scene_options_.mobile_tool = site.mobile_tool;
+    scene_options_.prop_radius = options.props.radius;
     team_ = {in.crane,           in.mobile,           in.crane_urdf,   in.mobile_urdf,
              in.crane_urdf_text, in.mobile_urdf_text, site.crane_tool, site.mobile_tool};
     for (const auto* list : {&layout_.reach.stock_unreachable, &layout_.reach.handover_unreachable,
@@ -140,7 +141,7 @@ class Planner {
       }
       const int h = horizon.next(design_.size() - placedCount());
       const int index = static_cast<int>(writer.plan().subgoals.size());
-      Attempt a = attempt(index, h, counts);
+      Attempt a = attempt(index, h, counts, writer.props());
       if (a.cancelled) {
         result.cancelled = true;
         break;
@@ -332,8 +333,24 @@ class Planner {
     return q.has_value();
   }
 
-  /// Steps 1-3 of planner.hpp for one subgoal at horizon n_h.
-  Attempt attempt(int subgoal, int n_h, SubgoalCounts& counts) {
+  /// The props that stand through the subgoal if candidate c is chosen: those standing now (the
+  /// plan's records not yet removed) and c's new ones, named as updateProps will name them.
+  std::vector<komo::SceneProp> sceneProps(const Candidate& c,
+                                          const std::vector<plan::PropRecord>& records) const {
+    std::vector<komo::SceneProp> out;
+    for (const plan::PropRecord& r : records)
+      if (r.removed_after < 0)
+        out.push_back({r.id, design_.indexOf(r.part), Vec3(r.top[0], r.top[1], r.top[2])});
+    for (std::size_t k = 0; k < c.new_props.size(); ++k) {
+      const PropSite& site = shoring_->sites()[c.new_props[k]];
+      out.push_back({fmt::format("S{}", records.size() + k + 1), site.part, site.top_W});
+    }
+    return out;
+  }
+
+  /// Steps 1-3 of planner.hpp for one subgoal at horizon n_h (props: the plan's so far).
+  Attempt attempt(int subgoal, int n_h, SubgoalCounts& counts,
+                  const std::vector<plan::PropRecord>& props) {
     Attempt a;
     const Stopwatch logic;
     std::vector<Candidate> all = rankedCandidates(subgoal, n_h, a.candidates);
@@ -365,8 +382,10 @@ class Planner {
                              static_cast<std::uint32_t>(subgoal), static_cast<std::uint32_t>(n_h),
                              static_cast<std::uint32_t>(c)};
       std::mt19937_64 rng(seq_seed);
+      // Both robots and the parts they carry keep clear of the props standing through it.
       const komo::Scene scene = komo::makeScene(design_, *in_.crane, *in_.mobile, layout_, placed,
-                                                cand.parts, scene_options_);
+                                                cand.parts, scene_options_,
+                                                sceneProps(cand, props));
       komo::BoundQuery query;
       query.scene = &scene;
       query.skeleton = &cand.skeleton;

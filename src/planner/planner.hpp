@@ -5,7 +5,8 @@
 //      symbolic state (support rule in the domain), within the expansion budget;
 //   2. P_stab: rank them by psi; the epsilon rule decides how many (B') are collected;
 //   3. geometry: the best candidate through P_pose -> P_seq -> P_full -> (P_RRT + smoothing); on
-//      a failure the next candidate;
+//      a failure the next candidate (with --stability certify the admissible ones, fewest new
+//      props first; the props standing through the subgoal are obstacles in its scene);
 //   4. commit the first candidate that passes: its trajectory (re-timed so no joint exceeds its
 //      velocity limit), grasps and placements are appended to the plan file's journal
 //      (plan/plan_io.hpp: PlanWriter::checkpoint); the finished file is written once, atomically.

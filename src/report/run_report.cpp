@@ -323,15 +323,22 @@ Replay replayFromFrames(const json& frames, const std::string& file) {
   if (!frames.is_object() || frames.value("format", "") != "baustelle-frames")
     throw InputError(file, "/format", "not a frames export (format is not \"baustelle-frames\")");
   Replay r;
-  r.shapes = need(frames, "shapes", file, "");
-  if (!r.shapes.is_array()) throw InputError(file, "/shapes", "expected an array");
-  const size_t n = r.shapes.size();
-  for (size_t i = 0; i < n; ++i) {
-    const json& s = r.shapes[i];
+  const json& shapes = need(frames, "shapes", file, "");
+  if (!shapes.is_array()) throw InputError(file, "/shapes", "expected an array");
+  // The props are left out: the viewer draws them from the plan's records, while they stand
+  // (viewer/src/props.ts). slot[i]: shape i's index in the replay, -1 for a prop.
+  std::vector<int> slot(shapes.size(), -1);
+  r.shapes = json::array();
+  for (size_t i = 0; i < shapes.size(); ++i) {
+    const json& s = shapes[i];
     const std::string path = fmt::format("/shapes/{}", i);
     if (!need(s, "owner", file, path).is_string() || !need(s, "type", file, path).is_string())
       throw InputError(file, path, "owner and type must be strings");
+    if (s["owner"].get<std::string>().rfind("prop:", 0) == 0) continue;
+    slot[i] = static_cast<int>(r.shapes.size());
+    r.shapes.push_back(s);
   }
+  const size_t n = r.shapes.size();
   const json& samples = need(frames, "samples", file, "");
   if (!samples.is_array() || samples.empty())
     throw InputError(file, "/samples", "expected a non-empty array");
@@ -345,13 +352,15 @@ Replay replayFromFrames(const json& frames, const std::string& file) {
       throw InputError(file, path + "/t", "sample times must increase strictly");
     r.times.push_back(t);
     const json& poses = need(samples[k], "poses", file, path);
-    if (!poses.is_array() || poses.size() != n)
-      throw InputError(file, path + "/poses", fmt::format("expected {} poses (one per shape)", n));
+    if (!poses.is_array() || poses.size() != shapes.size())
+      throw InputError(file, path + "/poses",
+                       fmt::format("expected {} poses (one per shape)", shapes.size()));
     const int ki = static_cast<int>(k);
-    for (size_t i = 0; i < n; ++i) {
-      if (poses[i].is_null()) continue;
+    for (size_t f = 0; f < shapes.size(); ++f) {
+      if (poses[f].is_null() || slot[f] < 0) continue;
+      const size_t i = static_cast<size_t>(slot[f]);
       const std::array<float, 7> p =
-          toFloat(poseArray(poses[i], file, fmt::format("{}/poses/{}", path, i)));
+          toFloat(poseArray(poses[f], file, fmt::format("{}/poses/{}", path, f)));
       auto& keys = r.keys[i];
       if (!seen[i]) {
         seen[i] = 1;
@@ -364,9 +373,9 @@ Replay replayFromFrames(const json& frames, const std::string& file) {
       current[i] = p;
     }
   }
-  for (size_t i = 0; i < n; ++i) {
-    if (!seen[i])
-      throw InputError(file, fmt::format("/shapes/{}", i), "shape has no pose in any sample");
+  for (size_t f = 0; f < shapes.size(); ++f) {
+    if (slot[f] >= 0 && !seen[slot[f]])
+      throw InputError(file, fmt::format("/shapes/{}", f), "shape has no pose in any sample");
   }
   return r;
 }

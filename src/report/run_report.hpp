@@ -81,8 +81,9 @@ struct Replay {
   std::vector<std::vector<std::pair<int, std::array<float, 7>>>> keys;
 };
 
-/// Keys from a frames document (plan-format.md, "baustelle-frames"; null poses = unchanged).
-/// Throws InputError(frames_file, JSON path, problem) for malformed frames.
+/// Keys from a frames document (plan-format.md, "baustelle-frames"; null poses = unchanged),
+/// without its props (owner "prop:ID": the viewer draws them from the plan's records). Throws
+/// InputError(frames_file, JSON path, problem) for malformed frames.
 Replay replayFromFrames(const nlohmann::json& frames, const std::string& frames_file);
 
 /// Keys without robots, from the plan alone: each part in its stock pose (site.stock) until its

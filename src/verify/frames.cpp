@@ -100,6 +100,7 @@ void forEachFrame(const PlanContext& c, const FramesOptions& options, Visit&& vi
       }
       poses.push_back(X);
     }
+    for (const PlanProp& prop : c.props) poses.push_back(prop.X_WS);
     listed.assign(poses.size(), 1);
     if (options.only_moving && !previous.empty())
       for (std::size_t k = 0; k < poses.size(); ++k)
@@ -117,6 +118,14 @@ nlohmann::json frameShapes(const PlanContext& c) {
   for (const Part& part : c.design.parts)
     shapes.push_back(
         shapeJson(part.id, "part:" + part.id, c.part_shape[&part - c.design.parts.data()]));
+  // A prop's pose never changes; when it stands is the shape's.
+  for (const PlanProp& prop : c.props) {
+    const std::string& id = c.plan.props[prop.record].id;
+    nlohmann::json j = shapeJson(id, "prop:" + id, prop.shape);
+    j["t_installed"] = prop.t_installed;
+    j["t_removed"] = prop.t_removed;
+    shapes.push_back(std::move(j));
+  }
   return shapes;
 }
 

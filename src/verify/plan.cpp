@@ -15,8 +15,10 @@
 #include "core/text.hpp"
 #include "plan/plan_design.hpp"
 #include "plan/plan_io.hpp"
+#include "plan/prop_body.hpp"
 #include "robot/kinematics.hpp"
 #include "robot/urdf.hpp"
+#include "stability/props.hpp"
 
 namespace baustelle::verify {
 
@@ -101,6 +103,41 @@ void loadRobot(const std::string& file, const plan::RobotRecord& rec, int robot,
   }
 }
 
+/// The plan's claim of the props' radius (read as the planner reads its options: exact type,
+/// its bounds), the default for a plan that does not make one.
+double propRadius(const std::string& file, const nlohmann::json& options) {
+  const auto it = options.find("prop_radius");
+  if (it == options.end()) return PropOptions{}.radius;
+  if (!it->is_number())
+    fail(file, "/options/prop_radius", fmt::format("expected a number, got {}", it->type_name()));
+  const double r = it->get<double>();
+  if (!(r > 0 && r <= 10))
+    fail(file, "/options/prop_radius",
+         fmt::format("{} is not in (0, 10] m", abbreviated(it->dump())));
+  return r;
+}
+
+/// The props' solids, from their records (a head too low for a solid has none).
+std::vector<PlanProp> propsOf(const plan::Plan& plan, const Design& design, double radius) {
+  std::vector<PlanProp> out;
+  for (std::size_t k = 0; k < plan.props.size(); ++k) {
+    const plan::PropRecord& r = plan.props[k];
+    PlanProp p;
+    p.record = static_cast<int>(k);
+    p.part = design.indexOf(r.part);
+    const std::optional<plan::PropBody> body =
+        plan::propBody(Vec3(r.top[0], r.top[1], r.top[2]), radius,
+                       p.part >= 0 ? &design.parts[p.part] : nullptr);
+    if (!body) continue;
+    p.shape = body->shape;
+    p.X_WS = body->X_WS;
+    p.t_installed = r.t_installed;
+    p.t_removed = r.removed_after < 0 ? -1 : r.t_removed;
+    out.push_back(std::move(p));
+  }
+  return out;
+}
+
 /// The context of plan with its design (checked by the caller).
 PlanContext contextOf(plan::Plan plan, const std::string& file, Design design_in,
                       const std::string& data_dir) {
@@ -178,6 +215,8 @@ PlanContext contextOf(plan::Plan plan, const std::string& file, Design design_in
   for (std::size_t k = 0; k < plan.status.unplaced.size(); ++k)
     c.unplaced.push_back(
         partIndex(file, design, plan.status.unplaced[k].part, fmt::format("/unplaced/{}/part", k)));
+  c.prop_radius = propRadius(file, plan.header.options);
+  c.props = propsOf(plan, design, c.prop_radius);
   c.plan = std::move(plan);
   return c;
 }

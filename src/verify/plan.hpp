@@ -62,6 +62,17 @@ struct PlanSubgoal {
   std::vector<int> parts;    ///< parts it places (design indices)
 };
 
+/// A temporary prop as a solid (plan/prop_body.hpp), built from its record and the design.
+struct PlanProp {
+  int record = -1;  ///< index in plan.props
+  int part = -1;    ///< the part it carries (-1: none of the design's; the stability check says so)
+  Shape shape;      ///< a Cylinder
+  Pose X_WS = Pose::Identity();
+  /// It stands over the trajectory from t_installed to t_removed (-1: to the end), both sample
+  /// times (its subgoals' ends).
+  double t_installed = 0, t_removed = -1;
+};
+
 /// Everything decoded from a plan (see the file comment). Read-only after loadPlan.
 struct PlanContext {
   std::string file;  ///< the plan's path, for messages
@@ -81,6 +92,10 @@ struct PlanContext {
   std::vector<PlanGrasp> grasps;
   std::vector<PlanPlacement> placements;
   std::vector<int> unplaced;  ///< parts listed in "unplaced"
+  /// The props' radius (options.prop_radius, the plan's claim; stability::PropOptions' default
+  /// for a plan without it) and the props with a solid (a head above the clearance).
+  double prop_radius = 0;
+  std::vector<PlanProp> props;
   int numSamples() const { return static_cast<int>(t.size()); }
   int numParts() const { return design.size(); }
   /// Indices of placements in time order (file order for ties).
@@ -91,7 +106,8 @@ struct PlanContext {
 /// else plan.design.file, else regenerated from plan.design.origin) and refuses it when its hash
 /// differs from plan.design.hash, and loads the robots' URDFs from data_dir (robots.R.urdf is
 /// relative to it; the URDF's hash must match robots.R.urdf_hash). Throws InputError(file, JSON
-/// path or "", problem) for every problem.
+/// path or "", problem) for every problem (also an options.prop_radius that is not a number in
+/// (0, 10] m).
 PlanContext loadPlan(const std::string& plan_path, const std::string& design_override,
                      const std::string& data_dir);
 

@@ -68,6 +68,26 @@ std::string propProblem(const Design& design, const plan::PropRecord& r, int par
   return "";
 }
 
+/// Why the prop's times are not its subgoals' ends (t_installed the t_begin of subgoal
+/// installed_before, t_removed the t_end of removed_after), or "" when they are.
+std::string propTimesProblem(const PlanContext& c, const plan::PropRecord& r) {
+  const int n = static_cast<int>(c.subgoals.size());
+  if (r.installed_before < 0 || r.installed_before >= n)
+    return fmt::format("installed before subgoal {}, which the plan does not have",
+                       r.installed_before);
+  if (std::abs(r.t_installed - c.subgoals[r.installed_before].t_begin) > 1e-9)
+    return fmt::format("t_installed {} s is not the start of subgoal {} ({} s)", r.t_installed,
+                       r.installed_before, c.subgoals[r.installed_before].t_begin);
+  if (r.removed_after < 0) return "";
+  if (r.removed_after < r.installed_before || r.removed_after >= n)
+    return fmt::format("removed after subgoal {}, not one from its installation's {} to {}",
+                       r.removed_after, r.installed_before, n - 1);
+  if (std::abs(r.t_removed - c.subgoals[r.removed_after].t_end) > 1e-9)
+    return fmt::format("t_removed {} s is not the end of subgoal {} ({} s)", r.t_removed,
+                       r.removed_after, c.subgoals[r.removed_after].t_end);
+  return "";
+}
+
 }  // namespace
 
 StabilityCheck checkStability(const PlanContext& c, const VerifyOptions& o) {
@@ -102,6 +122,9 @@ StabilityCheck checkStability(const PlanContext& c, const VerifyOptions& o) {
     if (const std::string why = propProblem(c.design, r, part, max_length); !why.empty())
       add(r.t_installed, "prop", fmt::format("{}, {}", r.id, r.part),
           fmt::format("prop {} cannot stand there: {}", r.id, why));
+    // The collision check takes its times, this check its subgoals: they must agree.
+    if (const std::string why = propTimesProblem(c, r); !why.empty())
+      add(r.t_installed, "prop", r.id, fmt::format("prop {}: {}", r.id, why));
     supports.push_back({static_cast<int>(k), part, Vec3(r.top[0], r.top[1], r.top[2]), capacity});
     ++out.props.installed;
     if (r.removed_after < 0) ++out.props.left_standing;

@@ -61,6 +61,7 @@ std::uint64_t bodyCode(int r, int b) {
   return 1000000ull + static_cast<std::uint64_t>(r) * 100000ull + static_cast<std::uint64_t>(b);
 }
 constexpr std::uint64_t kGroundCode = 2000000ull;
+std::uint64_t propCode(int k) { return 3000000ull + static_cast<std::uint64_t>(k); }
 
 std::uint64_t pairKey(std::uint64_t a, std::uint64_t b) {
   if (a > b) std::swap(a, b);
@@ -89,6 +90,7 @@ struct Static {
   int robot = -1;  // owner robot of a fixed robot body, -1 for parts
   int part = -1;
   int body = -1;
+  int prop = -1;  // index in PlanContext::props
   int leaf = -1;
   std::uint64_t code = 0;
 };
@@ -113,6 +115,7 @@ struct CollisionSweep::Impl {
   std::vector<char> on_ground;             // per part: has a ground interface
   std::array<RobotData, kNumRobots> data_a, data_b, data_s;
   std::vector<Static> statics;
+  int first_prop = 0;  // statics[first_prop + k] is prop k
   std::vector<char> at_target;  // per part: at its target (placed) at the current interval
   std::vector<Moving> robot_moving, moving;
   AabbTree tree;
@@ -233,8 +236,19 @@ struct CollisionSweep::Impl {
     statics[k].leaf = -1;
   }
 
+  // Samples [from, to) of the intervals over which prop k stands: from its installation's
+  // sample to its removal's (the interval starting there is after it), by time (1e-9 s).
+  std::pair<int, int> propSpan(int k) const {
+    const PlanProp& p = c.props[k];
+    const auto at = [&](double t) {
+      return static_cast<int>(std::lower_bound(c.t.begin(), c.t.end(), t - 1e-9) - c.t.begin());
+    };
+    return {at(p.t_installed), p.t_removed < 0 ? c.numSamples() : at(p.t_removed)};
+  }
+
   // The static world: parts (the plan's state at sample first: in the stock until picked, at the
-  // target from the placement on) and the robots' fixed bodies (the crane's mast).
+  // target from the placement on), the robots' fixed bodies (the crane's mast) and the props
+  // standing over the interval from first.
   void buildStatics(int first) {
     const int n = c.numParts();
     tree = AabbTree();
@@ -273,6 +287,17 @@ struct CollisionSweep::Impl {
       }
     }
     for (int k = n; k < static_cast<int>(statics.size()); ++k) insert(k);
+    first_prop = static_cast<int>(statics.size());
+    for (int k = 0; k < static_cast<int>(c.props.size()); ++k) {
+      Static s;
+      s.shape = &c.props[k].shape;
+      s.X = c.props[k].X_WS;
+      s.prop = k;
+      s.code = propCode(k);
+      statics.push_back(s);
+      const auto [from, to] = propSpan(k);
+      if (from <= first && first < to) insert(first_prop + k);
+    }
     std::vector<int> first_grasp(n, -1), placed_at(n, -1);
     for (const PlanGrasp& g : c.grasps)
       if (g.begin >= 0 && g.end > g.begin &&
@@ -318,6 +343,13 @@ struct CollisionSweep::Impl {
       if (first_grasp[p] >= first && first_grasp[p] > 0) picks[first_grasp[p]].push_back(p);
     for (const PlanPlacement& pl : c.placements)
       if (pl.sample >= first) places[pl.sample].push_back(pl.part);
+    std::vector<std::vector<int>> props_in(ns), props_out(ns);  // props installed, removed
+    for (int k = 0; k < static_cast<int>(c.props.size()); ++k) {
+      const auto [from, to] = propSpan(k);
+      if (to <= from) continue;  // stands over no interval
+      if (from > first && from < ns) props_in[from].push_back(k);
+      if (to > first && to < ns) props_out[to].push_back(k);
+    }
 
     std::array<RobotData*, kNumRobots> da{}, db{};
     for (int r = 0; r < kNumRobots; ++r) {
@@ -328,6 +360,8 @@ struct CollisionSweep::Impl {
     long long state_base = 0;
     for (int i = first; i < last; ++i) {
       for (const int p : picks[i]) erase(p);
+      for (const int k : props_out[i]) erase(first_prop + k);
+      for (const int k : props_in[i]) insert(first_prop + k);
       for (const int p : places[i]) {
         statics[p].X = c.design.parts[p].X_WP;
         at_target[p] = 1;
@@ -531,6 +565,7 @@ struct CollisionSweep::Impl {
       out.b_robot = s.robot;
       out.b_body = s.body;
       out.b_part = s.part;
+      out.b_prop = s.prop;
       out.b_static = true;
       other = s.code;
     } else {
@@ -568,6 +603,8 @@ bool CollisionSweep::partners(int a, int b) const { return impl_->arePartners(a,
 
 std::string CollisionSweep::names(const SweepPair& p) const {
   const auto one = [&](int robot, int body, int part) {
+    if (p.b_prop >= 0 && robot < 0 && part < 0)
+      return "prop " + impl_->c.plan.props[impl_->c.props[p.b_prop].record].id;
     if (part >= 0) return impl_->c.design.parts[part].id;
     if (robot >= 0)
       return fmt::format("{}/{}", robotName(robot), impl_->robots[robot].model.bodies[body].name);

@@ -1,7 +1,8 @@
 #pragma once
 // The verifier's collision sweep: every moving body (robot bodies on moving links, held parts)
 // against the static world (parts in the stock until picked and at their targets from their
-// placement on, the robots' fixed bodies, the ground) and against each other, along the linearly
+// placement on, the robots' fixed bodies, the temporary props from their installation to their
+// removal, the ground) and against each other, along the linearly
 // interpolated trajectories, at a resolution where no point of a moving body moves more than
 // max_step and no joint turns more than max_angle_step between checked states. A pair's
 // distance bounds how many states it can be skipped: it cannot shrink faster than the two objects
@@ -81,8 +82,9 @@ struct SweepPair {
   /// a: a robot body (a_body >= 0) or a held part (a_part >= 0, a_robot its holder).
   int a_robot = -1, a_body = -1, a_part = -1;
   bool a_tool = false;  ///< a is a tool body
-  /// b: a robot body, a part (moving or at rest), or the ground (all -1).
-  int b_robot = -1, b_body = -1, b_part = -1;
+  /// b: a robot body, a part (moving or at rest), a prop (b_prop, index in PlanContext::props),
+  /// or the ground (all -1).
+  int b_robot = -1, b_body = -1, b_part = -1, b_prop = -1;
   bool b_tool = false;
   bool b_static = false;  ///< b is in the static world (a part at rest, a fixed body, the ground)
 };
@@ -111,7 +113,7 @@ class CollisionSweep {
 
   SweepResult run(int first, int last, const std::function<void(const SweepPair&)>& visit);
 
-  /// "P012, crane/crane_hook_body/hook" (a, then b; the ground as "ground").
+  /// "P012, crane/crane_hook_body/hook" (a, then b; the ground as "ground", a prop as "prop S3").
   std::string names(const SweepPair& pair) const;
   /// Whether parts a and b touch at their targets by the design's interfaces (b = -1: a rests on
   /// the ground).

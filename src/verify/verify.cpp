@@ -419,7 +419,10 @@ class Verifier {
     const SweepResult r = sweep.run(0, c_.numSamples() - 1, [&](const SweepPair& p) {
       if (p.distance + p.tolerance < 0) {
         const std::string names = sweep.names(p);
-        episodes_.hit(p.key, p.state, p.t, -p.distance, "collision", names, names + " overlap",
+        // A prop: the crew's, in the robots' way from its installation to its removal.
+        episodes_.hit(p.key, p.state, p.t, -p.distance, "collision", names,
+                      p.b_prop >= 0 ? names + ": the prop stands there then, and they overlap"
+                                    : names + " overlap",
                       "mm", 1e3);
       }
       // Clearance: against the structure only, outside the contact phase.

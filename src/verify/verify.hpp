@@ -17,6 +17,8 @@
 //   [collision]   no penetration deeper than penetration_tolerance anywhere along the linearly
 //                 interpolated trajectories (contact_tolerance for a held part and the parts it
 //                 has interfaces with, and the ground for a ground part: they are built flush),
+//                 also against each temporary prop from t_installed to t_removed (a cylinder
+//                 of options.prop_radius, plan/prop_body.hpp, built from the prop records),
 //                 at a resolution where no point of a moving body or held part moves more than
 //                 max_step and no joint turns more than max_angle_step between checked states
 //                 (verify/sweep.hpp)

@@ -92,5 +92,35 @@ TEST_F(RecheckTest, CatchesATouchThatDoesNotTouch) {
   EXPECT_TRUE(touch) << r.summary();
 }
 
+// A prop standing through the subgoal (issue 14) is an obstacle like a placed part: the mobile
+// robot's base driven through it fails the re-check, naming the prop; the same prop elsewhere,
+// or not standing (not in the scene), leaves the solution as it was.
+TEST_F(RecheckTest, CatchesARobotDrivenThroughAStandingProp) {
+  ASSERT_TRUE(seq_->feasible);
+  const auto& w = test::pavilion();
+  const Solution& sol = seq_->solution;
+  const Scene& s = *scene_;
+  // Where the mobile robot's base stands at slice 1 (its x, y joints move it in its root frame).
+  const Vec3 base_W = s.robots[kMobile].X_WB * Vec3(sol.q[kMobile][1][0], sol.q[kMobile][1][1], 0);
+  const std::vector<int> placed = test::neighboursBelow(w.design, part_);
+  const std::vector<int> active = {part_};
+  const auto withProp = [&](const Vec3& top) {
+    const std::vector<SceneProp> props = {{"S1", part_, top}};
+    return makeScene(w.design, w.crane, w.mobile, w.layout, placed, active, SceneOptions{}, props);
+  };
+  const Scene in_the_way = withProp(Vec3(base_W.x(), base_W.y(), 2.5));
+  ASSERT_EQ(in_the_way.statics.size(), s.statics.size() + 1);
+  EXPECT_TRUE(in_the_way.statics.back().prop);
+  const RecheckReport hit = recheckSolution(in_the_way, sol);
+  EXPECT_FALSE(hit.ok);
+  bool named = false;
+  for (const std::string& v : hit.violations)
+    named |= v.find("prop S1") != std::string::npos && v.find("mobile") != std::string::npos;
+  EXPECT_TRUE(named) << hit.summary();
+  // 40 m off the site: nothing comes near it.
+  const RecheckReport away = recheckSolution(withProp(Vec3(base_W.x() + 40, base_W.y(), 2.5)), sol);
+  EXPECT_TRUE(away.ok) << away.summary();
+}
+
 }  // namespace
 }  // namespace baustelle::komo

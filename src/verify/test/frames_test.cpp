@@ -2,10 +2,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <sstream>
 
 #include "plan_fixture.hpp"
+#include "geometry/distance.hpp"
 #include "robot/kinematics.hpp"
+#include "stability/props.hpp"
 
 namespace baustelle::verify {
 namespace {
@@ -105,6 +108,65 @@ TEST(ExportFrames, StreamedTextEqualsTheDocument) {
   std::ostringstream out;
   writeFrames(c, options, out);
   EXPECT_EQ(nlohmann::json::parse(out.str()), exportFrames(c, options));
+}
+
+// The props are shapes of the export (issue 14): a cylinder of the plan's radius from the ground
+// to just under the part it carries, present from its installation to its removal. One under
+// P347 (a site of stability/props.hpp) standing through subgoal 0 only: the samples of subgoal 0
+// lie in its span, those after it do not.
+TEST(ExportFrames, APropIsAShapeWhileItStands) {
+  nlohmann::json plan = test::pavilionPlan();
+  const Design& d = test::pavilion();
+  const int p347 = d.indexOf("P347");
+  const std::vector<PropSite> sites = propSites(d);
+  const auto site = std::find_if(sites.begin(), sites.end(),
+                                 [&](const PropSite& s) { return s.part == p347; });
+  ASSERT_NE(site, sites.end());
+  const Vec3 top = site->top_W;
+  const nlohmann::json& s0 = plan["subgoals"][0];
+  plan["props"] = {{{"id", "S1"},
+                    {"part", "P347"},
+                    {"site", site - sites.begin()},
+                    {"top", {top.x(), top.y(), top.z()}},
+                    {"installed_before", 0},
+                    {"removed_after", 0},
+                    {"t_installed", s0["t_begin"]},
+                    {"t_removed", s0["t_end"]}}};
+  const PlanContext c = planFromJson(plan, "fixture.plan.json", "", test::dataDir());
+  const nlohmann::json f = exportFrames(c, {.stride = 1, .only_moving = true});
+  const int k = shapeIndex(f, "S1");
+  const nlohmann::json& shape = f["shapes"][k];
+  EXPECT_EQ(shape["owner"], "prop:S1");
+  EXPECT_EQ(shape["type"], "cylinder");
+  EXPECT_DOUBLE_EQ(shape["radius"].get<double>(), c.prop_radius);
+
+  // The axis through the head, the foot on the ground, the top clear of P347 but close under it.
+  const Pose X = pose(f["samples"][0]["poses"][k]);
+  const double length = shape["length"].get<double>();
+  EXPECT_NEAR(X.translation().x(), top.x(), 1e-12);
+  EXPECT_NEAR(X.translation().y(), top.y(), 1e-12);
+  EXPECT_NEAR(X.translation().z() - 0.5 * length, 0, 1e-12);
+  const Shape cylinder = Cylinder{c.prop_radius, length};
+  const double gap =
+      signedDistance(cylinder, X, partShape(d.parts[p347]), d.parts[p347].X_WP).distance;
+  EXPECT_GT(gap, 0);
+  EXPECT_LT(gap, 0.05);
+  // Its pose never changes: listed once, null after (the compact form).
+  EXPECT_TRUE(f["samples"][1]["poses"][k].is_null());
+
+  const double t_end0 = s0["t_end"].get<double>();
+  EXPECT_EQ(shape["t_installed"].get<double>(), s0["t_begin"].get<double>());
+  EXPECT_EQ(shape["t_removed"].get<double>(), t_end0);
+  int during = 0, after = 0;
+  for (const nlohmann::json& sample : f["samples"]) {
+    const double t = sample["t"].get<double>();
+    const bool present = t >= shape["t_installed"].get<double>() &&
+                         (shape["t_removed"].get<double>() < 0 || t <= shape["t_removed"]);
+    EXPECT_EQ(present, t <= t_end0) << t;
+    (present ? during : after) += 1;
+  }
+  EXPECT_GT(during, 10);
+  EXPECT_GT(after, 10);
 }
 
 }  // namespace

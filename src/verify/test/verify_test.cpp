@@ -9,6 +9,7 @@
 #include "core/error.hpp"
 #include "plan_fixture.hpp"
 #include "robot/kinematics.hpp"
+#include "stability/props.hpp"
 #include "violations.hpp"
 
 namespace baustelle::verify {
@@ -107,6 +108,91 @@ TEST(VerifyPlan, CollisionOfATeleportedBaseWithAPlacedPart) {
   EXPECT_TRUE(mentions(collisions, "P364")) << toText(r);
   EXPECT_TRUE(mentions(collisions, "mobile/")) << toText(r);
   EXPECT_FALSE(ofKind(r, "velocity").empty()) << toText(r);  // the jump is also too fast
+}
+
+// A prop record standing under P347 with its head at top_W from subgoal `from` to `to`
+// (-1: to the end), with the subgoals' times.
+nlohmann::json propRecord(const PlanContext& c, const Vec3& top_W, int from, int to) {
+  return {{"id", "S1"},
+          {"part", "P347"},
+          {"site", 0},
+          {"top", {top_W.x(), top_W.y(), top_W.z()}},
+          {"installed_before", from},
+          {"removed_after", to},
+          {"t_installed", c.subgoals[from].t_begin},
+          {"t_removed", to < 0 ? -1.0 : c.subgoals[to].t_end}};
+}
+
+// A prop (issue 14) is an obstacle from its installation to its removal. Put where the mobile
+// robot's base drives in subgoal 1 and nowhere near it in subgoal 0: standing through subgoal 1
+// it is a collision at a time in subgoal 1 naming the prop and a body of the mobile robot;
+// removed after subgoal 0, it is none.
+TEST(VerifyPlan, ARobotThroughAStandingPropCollidesWithIt) {
+  nlohmann::json plan = pavilionPlan();
+  const PlanContext c0 = context(plan);
+  ASSERT_EQ(c0.subgoals.size(), 2u);
+  const PlanSubgoal& s0 = c0.subgoals[0];
+  const PlanSubgoal& s1 = c0.subgoals[1];
+  const auto baseAt = [&](int i) {
+    return Vec3(c0.robots[kMobile].X_WB *
+                Vec3(c0.q[kMobile][i][0], c0.q[kMobile][i][1], 0));  // x, y joints in B
+  };
+  // The sample of subgoal 1 whose base position is farthest from every one of subgoal 0.
+  int best = -1;
+  double farthest = 0;
+  for (int i = s1.begin; i <= s1.end; ++i) {
+    double nearest = 1e30;
+    for (int j = s0.begin; j <= s0.end; ++j)
+      nearest = std::min(nearest, (baseAt(i) - baseAt(j)).head<2>().norm());
+    if (nearest > farthest) farthest = nearest, best = i;
+  }
+  ASSERT_GT(farthest, 1.0);
+  const Vec3 top(baseAt(best).x(), baseAt(best).y(), 2.5);
+
+  plan["props"] = {propRecord(c0, top, 1, -1)};
+  const PlanContext c = context(plan);
+  ASSERT_EQ(c.props.size(), 1u);
+  EXPECT_DOUBLE_EQ(c.prop_radius, PropOptions{}.radius);  // the fixture claims none
+  const VerifyReport r = verifyPlan(c, partialOptions());
+  EXPECT_FALSE(r.ok);
+  bool found = false;
+  for (const Violation& v : ofKind(r, "collision"))
+    if (v.parts.find("prop S1") != std::string::npos) {
+      EXPECT_NE(v.parts.find("mobile/"), std::string::npos) << v.parts;
+      EXPECT_GE(v.t, s1.t_begin);
+      EXPECT_LE(v.t, s1.t_end);
+      found = true;
+    }
+  EXPECT_TRUE(found) << toText(r);
+
+  plan["props"] = {propRecord(c0, top, 0, 0)};
+  const VerifyReport removed = verifyPlan(context(plan), partialOptions());
+  EXPECT_FALSE(mentions(removed.violations, "prop S1")) << toText(removed);
+  EXPECT_TRUE(removed.ok) << toText(removed);
+}
+
+// The plan's prop radius is its claim: a prop of 2 m radius standing in subgoal 0 reaches the
+// crane's or the mobile robot's bodies there (it fills the site around the base position), one
+// of 5 cm well off the site does not; a radius out of bounds is refused.
+TEST(VerifyPlan, ThePropRadiusIsThePlans) {
+  nlohmann::json plan = pavilionPlan();
+  const PlanContext c0 = context(plan);
+  const Vec3 base = c0.robots[kMobile].X_WB *
+                    Vec3(c0.q[kMobile][c0.subgoals[0].begin][0],
+                         c0.q[kMobile][c0.subgoals[0].begin][1], 0);
+  plan["props"] = {propRecord(c0, Vec3(base.x() + 1.5, base.y(), 3), 0, -1)};
+  plan["options"]["prop_radius"] = 2.0;
+  EXPECT_TRUE(mentions(verifyPlan(context(plan), partialOptions()).violations, "prop S1"));
+  plan["options"]["prop_radius"] = 0.05;
+  plan["props"] = {propRecord(c0, Vec3(base.x() + 60, base.y(), 3), 0, -1)};
+  EXPECT_TRUE(verifyPlan(context(plan), partialOptions()).ok);
+  plan["options"]["prop_radius"] = -1;
+  try {
+    context(plan);
+    ADD_FAILURE() << "a negative prop radius was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where(), "/options/prop_radius");
+  }
 }
 
 TEST(VerifyPlan, CollisionBetweenSamplesIsFoundByInterpolation) {

@@ -124,7 +124,7 @@ nlohmann::json propRecord(const PlanContext& c, const Vec3& top_W, int from, int
 }
 
 // A prop (issue 14) is an obstacle from its installation to its removal. Put where the mobile
-// robot's base drives in subgoal 1 and nowhere near it in subgoal 0: standing through subgoal 1
+// robot's base drives in subgoal 1 and out of its reach in subgoal 0: standing through subgoal 1
 // it is a collision at a time in subgoal 1 naming the prop and a body of the mobile robot;
 // removed after subgoal 0, it is none.
 TEST(VerifyPlan, ARobotThroughAStandingPropCollidesWithIt) {
@@ -146,8 +146,15 @@ TEST(VerifyPlan, ARobotThroughAStandingPropCollidesWithIt) {
       nearest = std::min(nearest, (baseAt(i) - baseAt(j)).head<2>().norm());
     if (nearest > farthest) farthest = nearest, best = i;
   }
-  ASSERT_GT(farthest, 1.0);
-  const Vec3 top(baseAt(best).x(), baseAt(best).y(), 2.5);
+  // Farther than the base box reaches (its half diagonal) plus the prop's radius.
+  const auto base = std::find_if(c0.mobile.bodies.begin(), c0.mobile.bodies.end(),
+                                 [](const CollisionBody& b) { return b.name == "mobile_base/base"; });
+  ASSERT_NE(base, c0.mobile.bodies.end());
+  const Vec3 size = std::get<Box>(base->shape).size;
+  ASSERT_GT(farthest, 0.5 * size.head<2>().norm() + PropOptions{}.radius);
+  // A low prop, below what the arm reaches (its pitch never bends below its joint on the lift):
+  // only the base can meet it.
+  const Vec3 top(baseAt(best).x(), baseAt(best).y(), 0.25);
 
   plan["props"] = {propRecord(c0, top, 1, -1)};
   const PlanContext c = context(plan);

@@ -167,7 +167,8 @@ Scene makeScene(const Design& design, const RobotModel& crane, const RobotModel&
   }
   for (const SceneProp& prop : props) {
     if (prop.part < 0 || prop.part >= n)
-      throw std::invalid_argument(fmt::format("komo: prop {} under bad part {}", prop.id, prop.part));
+      throw std::invalid_argument(
+          fmt::format("komo: prop {} under bad part {}", prop.id, prop.part));
     const std::optional<plan::PropBody> body =
         plan::propBody(prop.top_W, options.prop_radius, &design.parts[prop.part]);
     if (!body) continue;

@@ -4,7 +4,8 @@
 // scale with their stock and target poses, which parts are already placed, which parts the
 // subgoal moves (the active parts), and a static collision world (placed parts, stocked parts
 // that the subgoal does not move, the crane's fixed mast, the temporary props standing through
-// the subgoal) with a bounding-volume hierarchy over it (collision/scene.hpp). The ground (z = 0) is handled analytically (groundDistance).
+// the subgoal) with a bounding-volume hierarchy over it (collision/scene.hpp). The ground (z = 0)
+// is handled analytically (groundDistance).
 //
 // Frames: W world (z up, ground z = 0), B a robot's root, H a robot's tool (holder) frame, P a
 // part frame (the design's; geometry is scaled about the part's volume centroid), S a shape frame.
@@ -76,9 +77,9 @@ struct RobotInstance {
 struct StaticObject {
   Shape shape;
   Pose X_WS = Pose::Identity();
-  Aabb box;        ///< world box of the shape
-  int part = -1;   ///< design index for parts, -1 otherwise (robot bodies)
-  int robot = -1;  ///< owner robot of a fixed robot body (never checked against its own robot)
+  Aabb box;           ///< world box of the shape
+  int part = -1;      ///< design index for parts, -1 otherwise (robot bodies)
+  int robot = -1;     ///< owner robot of a fixed robot body (never checked against its own robot)
   bool prop = false;  ///< a temporary prop
   std::string name;
 };

@@ -383,9 +383,9 @@ class Planner {
                              static_cast<std::uint32_t>(c)};
       std::mt19937_64 rng(seq_seed);
       // Both robots and the parts they carry keep clear of the props standing through it.
-      const komo::Scene scene = komo::makeScene(design_, *in_.crane, *in_.mobile, layout_, placed,
-                                                cand.parts, scene_options_,
-                                                sceneProps(cand, props));
+      const komo::Scene scene =
+          komo::makeScene(design_, *in_.crane, *in_.mobile, layout_, placed, cand.parts,
+                          scene_options_, sceneProps(cand, props));
       komo::BoundQuery query;
       query.scene = &scene;
       query.skeleton = &cand.skeleton;

@@ -125,9 +125,8 @@ std::vector<PlanProp> propsOf(const plan::Plan& plan, const Design& design, doub
     PlanProp p;
     p.record = static_cast<int>(k);
     p.part = design.indexOf(r.part);
-    const std::optional<plan::PropBody> body =
-        plan::propBody(Vec3(r.top[0], r.top[1], r.top[2]), radius,
-                       p.part >= 0 ? &design.parts[p.part] : nullptr);
+    const std::optional<plan::PropBody> body = plan::propBody(
+        Vec3(r.top[0], r.top[1], r.top[2]), radius, p.part >= 0 ? &design.parts[p.part] : nullptr);
     if (!body) continue;
     p.shape = body->shape;
     p.X_WS = body->X_WS;

@@ -115,7 +115,7 @@ struct CollisionSweep::Impl {
   std::vector<char> on_ground;             // per part: has a ground interface
   std::array<RobotData, kNumRobots> data_a, data_b, data_s;
   std::vector<Static> statics;
-  int first_prop = 0;  // statics[first_prop + k] is prop k
+  int first_prop = 0;           // statics[first_prop + k] is prop k
   std::vector<char> at_target;  // per part: at its target (placed) at the current interval
   std::vector<Moving> robot_moving, moving;
   AabbTree tree;

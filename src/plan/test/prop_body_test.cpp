@@ -29,9 +29,8 @@ Part slab(const Vec3& c, double angle) {
 }
 
 double distanceTo(const PropBody& b, const Part& part) {
-  return signedDistance(b.shape, b.X_WS, Shape(Convex(std::make_shared<ConvexPolytope>(
-                                                 part.geometry))),
-                        part.X_WP)
+  return signedDistance(b.shape, b.X_WS,
+                        Shape(Convex(std::make_shared<ConvexPolytope>(part.geometry))), part.X_WP)
       .distance;
 }
 

@@ -5,8 +5,8 @@
 #include <algorithm>
 #include <sstream>
 
-#include "plan_fixture.hpp"
 #include "geometry/distance.hpp"
+#include "plan_fixture.hpp"
 #include "robot/kinematics.hpp"
 #include "stability/props.hpp"
 
@@ -119,8 +119,8 @@ TEST(ExportFrames, APropIsAShapeWhileItStands) {
   const Design& d = test::pavilion();
   const int p347 = d.indexOf("P347");
   const std::vector<PropSite> sites = propSites(d);
-  const auto site = std::find_if(sites.begin(), sites.end(),
-                                 [&](const PropSite& s) { return s.part == p347; });
+  const auto site =
+      std::find_if(sites.begin(), sites.end(), [&](const PropSite& s) { return s.part == p347; });
   ASSERT_NE(site, sites.end());
   const Vec3 top = site->top_W;
   const nlohmann::json& s0 = plan["subgoals"][0];

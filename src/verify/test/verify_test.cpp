@@ -147,8 +147,9 @@ TEST(VerifyPlan, ARobotThroughAStandingPropCollidesWithIt) {
     if (nearest > farthest) farthest = nearest, best = i;
   }
   // Farther than the base box reaches (its half diagonal) plus the prop's radius.
-  const auto base = std::find_if(c0.mobile.bodies.begin(), c0.mobile.bodies.end(),
-                                 [](const CollisionBody& b) { return b.name == "mobile_base/base"; });
+  const auto base =
+      std::find_if(c0.mobile.bodies.begin(), c0.mobile.bodies.end(),
+                   [](const CollisionBody& b) { return b.name == "mobile_base/base"; });
   ASSERT_NE(base, c0.mobile.bodies.end());
   const Vec3 size = std::get<Box>(base->shape).size;
   ASSERT_GT(farthest, 0.5 * size.head<2>().norm() + PropOptions{}.radius);
@@ -184,9 +185,8 @@ TEST(VerifyPlan, ARobotThroughAStandingPropCollidesWithIt) {
 TEST(VerifyPlan, ThePropRadiusIsThePlans) {
   nlohmann::json plan = pavilionPlan();
   const PlanContext c0 = context(plan);
-  const Vec3 base = c0.robots[kMobile].X_WB *
-                    Vec3(c0.q[kMobile][c0.subgoals[0].begin][0],
-                         c0.q[kMobile][c0.subgoals[0].begin][1], 0);
+  const Vec3 base = c0.robots[kMobile].X_WB * Vec3(c0.q[kMobile][c0.subgoals[0].begin][0],
+                                                   c0.q[kMobile][c0.subgoals[0].begin][1], 0);
   plan["props"] = {propRecord(c0, Vec3(base.x() + 1.5, base.y(), 3), 0, -1)};
   plan["options"]["prop_radius"] = 2.0;
   EXPECT_TRUE(mentions(verifyPlan(context(plan), partialOptions()).violations, "prop S1"));

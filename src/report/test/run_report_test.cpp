@@ -297,6 +297,23 @@ TEST(RunReport, ReplayKeepsOnlyTheEndsOfConstantStretches) {
   EXPECT_FLOAT_EQ(r.keys[1][0].second[0], 5.0f);
 }
 
+TEST(RunReport, ReplayLeavesThePropsToTheViewersPropLayer) {
+  // A prop between the hook and the part: the replay keeps the other two, their keys intact.
+  json frames = framesOf({{at(0), at(7), at(5)}, {at(1), nullptr, nullptr}});
+  const json prop = {{"name", "S1"}, {"owner", "prop:S1"}, {"type", "cylinder"}, {"radius", 0.05},
+                     {"length", 2},  {"t_installed", 0},   {"t_removed", -1}};
+  frames["shapes"].insert(frames["shapes"].begin() + 1, prop);
+  const Replay r = replayFromFrames(frames, "f.json");
+  ASSERT_EQ(r.shapes.size(), 2u);
+  EXPECT_EQ(r.shapes[0]["owner"], "crane");
+  EXPECT_EQ(r.shapes[1]["owner"], "part:P0");
+  ASSERT_EQ(r.keys.size(), 2u);
+  ASSERT_EQ(r.keys[0].size(), 2u);
+  EXPECT_FLOAT_EQ(r.keys[0][1].second[0], 1.0f);
+  ASSERT_EQ(r.keys[1].size(), 1u);
+  EXPECT_FLOAT_EQ(r.keys[1][0].second[0], 5.0f);
+}
+
 TEST(RunReport, MalformedFramesThrowInputErrors) {
   EXPECT_THROW(replayFromFrames(json{{"format", "baustelle-plan"}}, "f.json"), InputError);
   json frames = framesOf({{at(0), at(1)}, {at(0)}});  // one pose short

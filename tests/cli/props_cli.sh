@@ -48,6 +48,17 @@ ART=$(cd "$(dirname "$BIN")/.." && pwd)/test-artefacts/props
 node "$SRC/tests/browser/report_test.mjs" "$TMP/report" "$TMP/arch.design.json" "$ART" "$P" --no-play ||
   fail "browser test of the certified arch's report (screenshots in $ART)"
 
+# The frames export: every prop a cylinder of the plan's radius with the span it stands.
+expect_exit 0 "written" -- "$BIN" export "$P" --frames "$TMP/arch.frames.json"
+jq -e --slurpfile plan "$P" '
+  [.shapes[] | select(.owner | startswith("prop:")) |
+   {id: .name, owner, type, radius, t_installed, t_removed}] ==
+  ($plan[0] as $p | $p.props | map({id, owner: ("prop:" + .id), type: "cylinder",
+   radius: $p.options.prop_radius, t_installed,
+   t_removed: (if .removed_after < 0 then -1 else .t_removed end)}))' "$TMP/arch.frames.json" \
+  >/dev/null || fail "the frames' props: $(jq -c '[.shapes[] | select(.owner | startswith("prop:"))]' \
+  "$TMP/arch.frames.json" | head -c 400)"
+
 # Back to COMPAS (export --compas): every prop of the plan is a node attribute of its part.
 expect_exit 0 "written" -- "$BIN" export "$P" --compas "$TMP/arch.compas.json"
 jq -e --slurpfile plan "$P" '

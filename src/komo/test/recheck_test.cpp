@@ -5,10 +5,14 @@
 
 #include <random>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "fixture.hpp"
 #include "komo/bounds.hpp"
+#include "plan/prop_body.hpp"
+#include "robot/data.hpp"
+#include "robot/kinematics.hpp"
 
 namespace baustelle::komo {
 namespace {
@@ -120,6 +124,72 @@ TEST_F(RecheckTest, CatchesARobotDrivenThroughAStandingProp) {
   // 40 m off the site: nothing comes near it.
   const RecheckReport away = recheckSolution(withProp(Vec3(base_W.x() + 40, base_W.y(), 2.5)), sol);
   EXPECT_TRUE(away.ok) << away.summary();
+}
+
+// P_full starts where the previous subgoal ended, which its re-check checked then; a prop the
+// crew installed since where the mobile robot stands is new to that state and must be caught.
+// The P_seq solution read as a path with only the mobile base moving, and a low prop just
+// behind the base at the start (3 mm into it, the base driving away from it): the samples after
+// the start are clear of it (the bisection stops at 1 cm of travel), so only the start shows
+// the overlap (without the start's check this test fails).
+TEST_F(RecheckTest, CatchesAPropInstalledWhereARobotStartsItsPath) {
+  ASSERT_TRUE(seq_->feasible);
+  const auto& w = test::pavilion();
+  Solution path = seq_->solution;
+  path.kind = ProblemKind::kFull;
+  // Only the mobile base moves (x, y): then a sample's travel from the start is the base's.
+  for (std::size_t k = 1; k < path.times.size(); ++k) {
+    path.q[kCrane][k] = path.q[kCrane][0];
+    const Eigen::Vector2d xy = path.q[kMobile][k].head<2>();
+    path.q[kMobile][k] = path.q[kMobile][0];
+    path.q[kMobile][k].head<2>() = xy;
+  }
+  const Scene& s = *scene_;
+  const RobotModel& mobile = s.model(kMobile);
+  RobotData d(mobile);
+  d.X_WB = s.robots[kMobile].X_WB;
+  forwardKinematics(mobile, d, path.q[kMobile][0]);
+  computeCollisionPoses(mobile, d);
+  int base = -1;
+  for (int b = 0; b < static_cast<int>(mobile.bodies.size()); ++b)
+    if (mobile.bodies[b].name == "mobile_base/base") base = b;
+  ASSERT_GE(base, 0);
+  const auto baseAt = [&](int slice) {
+    return Vec3(s.robots[kMobile].X_WB *
+                Vec3(path.q[kMobile][slice][0], path.q[kMobile][slice][1], 0));
+  };
+  Vec3 away = baseAt(1) - baseAt(0);
+  away.z() = 0;
+  ASSERT_GT(away.norm(), 0.1);
+  away.normalize();
+  // The distance behind the base at which the prop's solid is 3 mm into the base, by bisection.
+  const auto propAt = [&](double behind) {
+    const Vec3 p = baseAt(0) - behind * away;
+    return Vec3(p.x(), p.y(), 0.25);
+  };
+  const auto depth = [&](double behind) {
+    const std::optional<plan::PropBody> body =
+        plan::propBody(propAt(behind), SceneOptions{}.prop_radius, &w.design.parts[part_]);
+    return signedDistance(body->shape, body->X_WS, mobile.bodies[base].shape, d.X_WS[base])
+        .distance;
+  };
+  double lo = 0, hi = 3;
+  for (int k = 0; k < 60; ++k) (depth(0.5 * (lo + hi)) < -0.003 ? lo : hi) = 0.5 * (lo + hi);
+  ASSERT_NEAR(depth(hi), -0.003, 1e-6);
+
+  const std::vector<int> active = {part_};
+  const std::vector<SceneProp> props = {{"S1", part_, propAt(hi)}};
+  const Scene scene =
+      makeScene(w.design, w.crane, w.mobile, w.layout, test::neighboursBelow(w.design, part_),
+                active, SceneOptions{}, props);
+  RecheckOptions options;
+  options.max_messages = 100000;  // the frozen robots leave the held part in the ground too
+  const RecheckReport r = recheckSolution(scene, path, options);
+  const std::string at_start = fmt::format("t = {:.3f} s:", path.times[0]);
+  bool named = false;
+  for (const std::string& v : r.violations)
+    named |= v.rfind(at_start, 0) == 0 && v.find("prop S1") != std::string::npos;
+  EXPECT_TRUE(named) << r.summary();
 }
 
 }  // namespace

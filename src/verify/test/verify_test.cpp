@@ -202,6 +202,29 @@ TEST(VerifyPlan, ThePropRadiusIsThePlans) {
   }
 }
 
+// The collision check takes a prop's times, the stability check its subgoals: a prop whose
+// times are not its subgoals' ends is a `prop` violation.
+TEST(VerifyPlan, APropsTimesAreItsSubgoalsEnds) {
+  nlohmann::json plan = pavilionPlan();
+  const PlanContext c0 = context(plan);
+  VerifyOptions o = partialOptions();
+  o.stability = true;
+  const Vec3 top(0, 0, 1);
+  plan["props"] = {propRecord(c0, top, 0, 0)};
+  const auto timing = [&] {
+    std::vector<Violation> out;
+    for (const Violation& v : ofKind(verifyPlan(context(plan), o), "prop"))
+      if (v.message.find("is not the") != std::string::npos) out.push_back(v);
+    return out;
+  };
+  EXPECT_TRUE(timing().empty());
+  plan["props"][0]["t_installed"] = c0.subgoals[0].t_begin + 1;
+  EXPECT_TRUE(mentions(timing(), "t_installed")) << toText(verifyPlan(context(plan), o));
+  plan["props"][0]["t_installed"] = c0.subgoals[0].t_begin;
+  plan["props"][0]["t_removed"] = c0.subgoals[1].t_end;  // subgoal 1's end, not 0's
+  EXPECT_TRUE(mentions(timing(), "t_removed")) << toText(verifyPlan(context(plan), o));
+}
+
 TEST(VerifyPlan, CollisionBetweenSamplesIsFoundByInterpolation) {
   // The base passes through the placed part between two samples that are both clear of it.
   nlohmann::json plan = pavilionPlan();

@@ -9,6 +9,7 @@
 #include "core/error.hpp"
 #include "plan_fixture.hpp"
 #include "robot/kinematics.hpp"
+#include "stability/props.hpp"
 #include "violations.hpp"
 
 namespace baustelle::verify {
@@ -105,6 +106,121 @@ TEST(VerifyPlan, CollisionOfATeleportedBaseWithAPlacedPart) {
   EXPECT_TRUE(mentions(collisions, "P364")) << toText(r);
   EXPECT_TRUE(mentions(collisions, "mobile/")) << toText(r);
   EXPECT_FALSE(ofKind(r, "velocity").empty()) << toText(r);  // the jump is also too fast
+}
+
+// A prop record standing under P347 with its head at top_W from subgoal `from` to `to`
+// (-1: to the end), with the subgoals' times.
+nlohmann::json propRecord(const PlanContext& c, const Vec3& top_W, int from, int to) {
+  return {{"id", "S1"},
+          {"part", "P347"},
+          {"site", 0},
+          {"top", {top_W.x(), top_W.y(), top_W.z()}},
+          {"installed_before", from},
+          {"removed_after", to},
+          {"t_installed", c.subgoals[from].t_begin},
+          {"t_removed", to < 0 ? -1.0 : c.subgoals[to].t_end}};
+}
+
+// A prop (issue 14) is an obstacle from its installation to its removal. Put where the mobile
+// robot's base drives in subgoal 1 and out of its reach in subgoal 0: standing through subgoal 1
+// it is a collision at a time in subgoal 1 naming the prop and a body of the mobile robot;
+// removed after subgoal 0, it is none.
+TEST(VerifyPlan, ARobotThroughAStandingPropCollidesWithIt) {
+  nlohmann::json plan = pavilionPlan();
+  const PlanContext c0 = context(plan);
+  ASSERT_EQ(c0.subgoals.size(), 2u);
+  const PlanSubgoal& s0 = c0.subgoals[0];
+  const PlanSubgoal& s1 = c0.subgoals[1];
+  const auto baseAt = [&](int i) {
+    return Vec3(c0.robots[kMobile].X_WB *
+                Vec3(c0.q[kMobile][i][0], c0.q[kMobile][i][1], 0));  // x, y joints in B
+  };
+  // The sample of subgoal 1 whose base position is farthest from every one of subgoal 0.
+  int best = -1;
+  double farthest = 0;
+  for (int i = s1.begin; i <= s1.end; ++i) {
+    double nearest = 1e30;
+    for (int j = s0.begin; j <= s0.end; ++j)
+      nearest = std::min(nearest, (baseAt(i) - baseAt(j)).head<2>().norm());
+    if (nearest > farthest) farthest = nearest, best = i;
+  }
+  // Farther than the base box reaches (its half diagonal) plus the prop's radius.
+  const auto base =
+      std::find_if(c0.mobile.bodies.begin(), c0.mobile.bodies.end(),
+                   [](const CollisionBody& b) { return b.name == "mobile_base/base"; });
+  ASSERT_NE(base, c0.mobile.bodies.end());
+  const Vec3 size = std::get<Box>(base->shape).size;
+  ASSERT_GT(farthest, 0.5 * size.head<2>().norm() + PropOptions{}.radius);
+  // A low prop, below what the arm reaches (its pitch never bends below its joint on the lift):
+  // only the base can meet it.
+  const Vec3 top(baseAt(best).x(), baseAt(best).y(), 0.25);
+
+  plan["props"] = {propRecord(c0, top, 1, -1)};
+  const PlanContext c = context(plan);
+  ASSERT_EQ(c.props.size(), 1u);
+  EXPECT_DOUBLE_EQ(c.prop_radius, PropOptions{}.radius);  // the fixture claims none
+  const VerifyReport r = verifyPlan(c, partialOptions());
+  EXPECT_FALSE(r.ok);
+  bool found = false;
+  for (const Violation& v : ofKind(r, "collision"))
+    if (v.parts.find("prop S1") != std::string::npos) {
+      EXPECT_NE(v.parts.find("mobile/"), std::string::npos) << v.parts;
+      EXPECT_GE(v.t, s1.t_begin);
+      EXPECT_LE(v.t, s1.t_end);
+      found = true;
+    }
+  EXPECT_TRUE(found) << toText(r);
+
+  plan["props"] = {propRecord(c0, top, 0, 0)};
+  const VerifyReport removed = verifyPlan(context(plan), partialOptions());
+  EXPECT_FALSE(mentions(removed.violations, "prop S1")) << toText(removed);
+  EXPECT_TRUE(removed.ok) << toText(removed);
+}
+
+// The plan's prop radius is its claim: a prop of 2 m radius standing in subgoal 0 reaches the
+// crane's or the mobile robot's bodies there (it fills the site around the base position), one
+// of 5 cm well off the site does not; a radius out of bounds is refused.
+TEST(VerifyPlan, ThePropRadiusIsThePlans) {
+  nlohmann::json plan = pavilionPlan();
+  const PlanContext c0 = context(plan);
+  const Vec3 base = c0.robots[kMobile].X_WB * Vec3(c0.q[kMobile][c0.subgoals[0].begin][0],
+                                                   c0.q[kMobile][c0.subgoals[0].begin][1], 0);
+  plan["props"] = {propRecord(c0, Vec3(base.x() + 1.5, base.y(), 3), 0, -1)};
+  plan["options"]["prop_radius"] = 2.0;
+  EXPECT_TRUE(mentions(verifyPlan(context(plan), partialOptions()).violations, "prop S1"));
+  plan["options"]["prop_radius"] = 0.05;
+  plan["props"] = {propRecord(c0, Vec3(base.x() + 60, base.y(), 3), 0, -1)};
+  EXPECT_TRUE(verifyPlan(context(plan), partialOptions()).ok);
+  plan["options"]["prop_radius"] = -1;
+  try {
+    context(plan);
+    ADD_FAILURE() << "a negative prop radius was accepted";
+  } catch (const InputError& e) {
+    EXPECT_EQ(e.where(), "/options/prop_radius");
+  }
+}
+
+// The collision check takes a prop's times, the stability check its subgoals: a prop whose
+// times are not its subgoals' ends is a `prop` violation.
+TEST(VerifyPlan, APropsTimesAreItsSubgoalsEnds) {
+  nlohmann::json plan = pavilionPlan();
+  const PlanContext c0 = context(plan);
+  VerifyOptions o = partialOptions();
+  o.stability = true;
+  const Vec3 top(0, 0, 1);
+  plan["props"] = {propRecord(c0, top, 0, 0)};
+  const auto timing = [&] {
+    std::vector<Violation> out;
+    for (const Violation& v : ofKind(verifyPlan(context(plan), o), "prop"))
+      if (v.message.find("is not the") != std::string::npos) out.push_back(v);
+    return out;
+  };
+  EXPECT_TRUE(timing().empty());
+  plan["props"][0]["t_installed"] = c0.subgoals[0].t_begin + 1;
+  EXPECT_TRUE(mentions(timing(), "t_installed")) << toText(verifyPlan(context(plan), o));
+  plan["props"][0]["t_installed"] = c0.subgoals[0].t_begin;
+  plan["props"][0]["t_removed"] = c0.subgoals[1].t_end;  // subgoal 1's end, not 0's
+  EXPECT_TRUE(mentions(timing(), "t_removed")) << toText(verifyPlan(context(plan), o));
 }
 
 TEST(VerifyPlan, CollisionBetweenSamplesIsFoundByInterpolation) {

@@ -186,6 +186,9 @@ void addPlanArgs(CLI::App* cmd, PlanArgs& a) {
                   "continue the plan in this file from its last committed subgoal (it must verify; "
                   "its options, seed, robots and domain are used)");
   addInteger(cmd, "--seed", a.seed, "random seed of the planner");
+  addInteger(cmd, "--threads", a.options.threads,
+             "threads to plan with (default: the machine's cores); the plan is the same for any "
+             "number");
   cmd->add_option("--psi", a.psi, "stability ranking: neighbors, statics, equilibrium, none")
       ->capture_default_str();
   cmd->add_option("--stability", a.stability,

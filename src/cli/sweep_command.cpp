@@ -13,6 +13,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstring>
@@ -31,6 +32,7 @@
 #include "core/hash.hpp"
 #include "core/limits.hpp"
 #include "plan/plan_io.hpp"
+#include "planner/options.hpp"
 #include "report/run_report.hpp"
 
 extern char** environ;
@@ -257,6 +259,13 @@ int runOne(const std::string& out, const std::string& id, int concurrent) {
   std::vector<std::string> argv = {self, "-q", "plan"};
   for (const auto& a : args.at("argv")) argv.push_back(a.get<std::string>());
   argv.insert(argv.end(), {"--out", plan});
+  // The runs at a time share the machine's cores (unless the spec gives --threads).
+  if (std::none_of(argv.begin(), argv.end(), [](const std::string& a) {
+        return a.starts_with("--threads");
+      }))
+    argv.insert(argv.end(),
+                {"--threads", std::to_string(std::max(1, planner::PlannerOptions::defaultThreads() /
+                                                             std::max(1, concurrent)))});
   const int plan_exit = waitFor(spawn(argv, (dir / "plan.log").string()));
   int verify_exit = -1;
   if (plan_exit <= 1 && fs::exists(plan))

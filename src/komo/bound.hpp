@@ -14,6 +14,7 @@
 
 #include <random>
 #include <span>
+#include <stop_token>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -48,6 +49,9 @@ struct BoundBudget {
   int max_restarts = 0;    ///< P_pose, P_seq: stochastic restarts after the first solve
   int max_iterations = 0;  ///< P_RRT: RRT-Connect iterations per phase
   double t_max = 0;        ///< s: P_pose, P_seq, P_full per call; P_RRT per phase
+  /// Requested when the caller no longer needs the verdict (a speculative solve, planner/
+  /// hierarchy.hpp): the bound returns soon, with any verdict (the caller discards it).
+  std::stop_token stop;
 };
 
 /// A bound's answer.

@@ -117,7 +117,8 @@ BoundVerdict solveWithRestarts(ProblemKind kind, const Scene& scene, const Skele
   while (true) {
     out.feasible = solveOnce(problem, x, options, t_max - clock.seconds(), al, out);
     if (out.feasible) break;
-    if (!options.restarts || clock.seconds() >= t_max || out.restarts >= options.max_restarts)
+    if (!options.restarts || clock.seconds() >= t_max || out.restarts >= options.max_restarts ||
+        options.solver.stop.stop_requested())
       break;
     x = out.last.x;
     problem.recentreGrasps(x);
@@ -222,6 +223,7 @@ KomoBound::KomoBound(BoundKind kind, BoundOptions options)
 BoundVerdict KomoBound::solve(const BoundQuery& q, const BoundBudget& budget,
                               std::mt19937_64& rng) {
   BoundOptions o = options_;
+  o.solver.stop = budget.stop;
   switch (kind_) {
     case BoundKind::kPose:
       o.max_restarts = budget.max_restarts;

@@ -335,7 +335,7 @@ PhasePlan planPhase(PhaseContext& ctx, const RrtOptions& o, std::mt19937_64& rng
   const ob::PlannerTerminationCondition ptc([&] {
     if (!defaults && iterations >= o.max_iterations) return true;
     ++iterations;
-    return clock.seconds() > o.t_max;
+    return clock.seconds() > o.t_max || o.stop.stop_requested();
   });
   const ob::PlannerStatus status = planner->solve(ptc);
   plan.iterations = iterations;
@@ -544,7 +544,7 @@ komo::BoundVerdict planAndSmooth(const komo::Scene& scene, const komo::Skeleton&
   // Smoothing runs even when the path fails the re-check: the path is collision-free at its
   // checked states, and what the finer re-check finds between them (a millimetre at a tight
   // placement) is what P_full's margins push away; the verdict is then the smoothed path's.
-  if (rrt.smooth) {
+  if (rrt.smooth && !rrt.stop.stop_requested()) {
     komo::BoundOptions smoothing = options;
     smoothing.komo.collision_substeps =
         std::max(options.komo.collision_substeps, rrt.smoothing_substeps);
@@ -602,6 +602,7 @@ komo::BoundVerdict RrtBound::solve(const komo::BoundQuery& q, const komo::BoundB
   RrtOptions rrt = rrt_;
   rrt.max_iterations = budget.max_iterations;
   rrt.t_max = budget.t_max;
+  rrt.stop = budget.stop;
   static const komo::BoundVerdict kNoSequence = [] {
     komo::BoundVerdict v;
     v.kind = BoundKind::kSeq;
@@ -609,7 +610,9 @@ komo::BoundVerdict RrtBound::solve(const komo::BoundQuery& q, const komo::BoundB
   }();
   const komo::BoundVerdict& seq =
       q.previous != nullptr && q.previous->kind == BoundKind::kSeq ? *q.previous : kNoSequence;
-  return solveRrt(*q.scene, *q.skeleton, *q.start, options_, rrt, rng, seq);
+  komo::BoundOptions options = options_;
+  options.solver.stop = budget.stop;  // the smoothing P_full
+  return solveRrt(*q.scene, *q.skeleton, *q.start, options, rrt, rng, seq);
 }
 
 nlohmann::json toJson(const RrtStats& s) {

@@ -24,6 +24,7 @@
 // t_max is not hit.
 
 #include <random>
+#include <stop_token>
 #include <string>
 #include <vector>
 
@@ -59,6 +60,9 @@ struct RrtOptions {
   /// resolution-checked.
   bool ompl_defaults = false;
   double tolerance = 1e-3;  ///< m of penetration allowed per pair (the re-check's default)
+  /// Requested when the caller no longer needs the verdict: RRT-Connect stops, nothing is
+  /// smoothed (komo::BoundBudget::stop).
+  std::stop_token stop;
 };
 
 /// What P_RRT did.

@@ -58,6 +58,7 @@
 #include <functional>
 #include <limits>
 #include <memory>
+#include <stop_token>
 
 #include "optim/nlp.hpp"
 
@@ -89,6 +90,9 @@ struct AugmentedLagrangianOptions {
   int maxInnerIterations = 100;
   /// Wall-clock budget per solve in seconds; the best iterate so far is returned on expiry.
   double timeBudget = std::numeric_limits<double>::infinity();
+  /// When stop is requested the solve ends as at the time budget: the caller has no use for
+  /// the result any more (a speculative solve whose answer is not needed, planner/hierarchy.hpp).
+  std::stop_token stop;
 
   /// Initial penalty mu (ignored when NlpStart::penalty > 0); <= 0 picks it from the initial
   /// point as 10 max(1, cost) / max(1, |c+|^2 / 2) (Birgin and Martinez, ALGENCAN), which

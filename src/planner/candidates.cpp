@@ -120,15 +120,28 @@ bool CertifiedOrder::sameTier(const Candidate& a, const Candidate& b) const {
          a.in_prefix == b.in_prefix;
 }
 
+std::size_t CertifiedOrder::best() const {
+  // admitted_ is in rank order: the first of the fewest new props.
+  const auto it = std::min_element(admitted_.begin(), admitted_.end(), [&](auto x, auto y) {
+    return all_[x].new_props.size() < all_[y].new_props.size();
+  });
+  return static_cast<std::size_t>(it - admitted_.begin());
+}
+
+bool CertifiedOrder::handsOut(std::size_t best) const {
+  return best < admitted_.size() &&
+         (all_[admitted_[best]].new_props.empty() || cursor_ == tier_end_);
+}
+
+bool CertifiedOrder::ready() const {
+  return handsOut(best()) || (cursor_ == tier_end_ && tier_end_ == all_.size());
+}
+
 Candidate* CertifiedOrder::next() {
   for (;;) {
-    // The best admitted one: fewest new props, then rank (admitted_ is in rank order).
-    auto best = std::min_element(admitted_.begin(), admitted_.end(), [&](auto x, auto y) {
-      return all_[x].new_props.size() < all_[y].new_props.size();
-    });
-    if (best != admitted_.end() && (all_[*best].new_props.empty() || cursor_ == tier_end_)) {
-      Candidate* out = &all_[*best];
-      admitted_.erase(best);
+    if (const std::size_t b = best(); handsOut(b)) {
+      Candidate* out = &all_[admitted_[b]];
+      admitted_.erase(admitted_.begin() + static_cast<std::ptrdiff_t>(b));
       return out;
     }
     if (cursor_ < tier_end_) {

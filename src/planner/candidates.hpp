@@ -92,10 +92,18 @@ class CertifiedOrder {
   CertifiedOrder(std::vector<Candidate>& ranked, std::function<bool(Candidate&)> certify);
   /// The next candidate, or nullptr when there is none.
   Candidate* next();
+  /// Whether next() answers without certifying another candidate (the planner evaluates
+  /// candidates ahead only then: a certification a run in order would not make could change
+  /// what the certifier remembers).
+  bool ready() const;
   int certified() const { return certified_; }
 
  private:
   bool sameTier(const Candidate& a, const Candidate& b) const;
+  /// The position in admitted_ of the best admitted candidate (fewest new props, then rank),
+  /// and whether next() hands it out now; admitted_.size() when none is admitted.
+  std::size_t best() const;
+  bool handsOut(std::size_t best) const;
   std::vector<Candidate>& all_;
   std::function<bool(Candidate&)> certify_;
   std::size_t cursor_ = 0, tier_end_ = 0;

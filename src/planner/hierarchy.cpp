@@ -1,5 +1,8 @@
 #include "planner/hierarchy.hpp"
 
+#include <exception>
+#include <thread>
+
 #include <spdlog/spdlog.h>
 
 #include "komo/bounds.hpp"
@@ -65,31 +68,71 @@ komo::BoundBudget retryBudget(const komo::Bound& bound, bool retried,
 
 Evaluation evaluateCandidate(const Hierarchy& hierarchy, komo::BoundQuery query,
                              const BudgetFor& budget, std::mt19937_64& rng,
-                             const VerdictObserver& observe, const std::string& label) {
+                             const VerdictObserver& observe, const std::string& label,
+                             const EvaluationOptions& how) {
   Evaluation out;
   komo::BoundVerdict necessary;  // the last necessary verdict, for the stages after it
-  std::string sufficient_failures;
+  std::vector<const Stage*> sufficient;
   for (const Stage& stage : hierarchy) {
-    if (stage.role == StageRole::kRank) continue;
+    if (stage.role == StageRole::kSufficient) sufficient.push_back(&stage);
+    if (stage.role != StageRole::kNecessary) continue;
     komo::Bound& bound = *stage.bound;
-    komo::BoundVerdict v = bound.solve(query, budget(bound), rng);
+    komo::BoundBudget b = budget(bound);
+    b.stop = how.stop;
+    komo::BoundVerdict v = bound.solve(query, b, rng);
     if (observe) observe(v);
-    const char* title = boundTitle(bound.kind());
-    if (stage.role == StageRole::kNecessary) {
-      if (!v.feasible) {
-        spdlog::info("{}: {} failed: {}", label, title, v.reason);
-        out.reason = fmt::format("{}: {}", title, v.reason);
-        return out;
-      }
-      necessary = std::move(v);
-      query.previous = &necessary;
-      continue;
+    if (!v.feasible) {
+      const char* title = boundTitle(bound.kind());
+      spdlog::info("{}: {} failed: {}", label, title, v.reason);
+      out.reason = fmt::format("{}: {}", title, v.reason);
+      return out;
     }
+    necessary = std::move(v);
+    query.previous = &necessary;
+  }
+
+  // The sufficient stages: the first on this thread, the later ones (with threads) beside it,
+  // each stopped once a stage before it has succeeded; their verdicts are taken in order.
+  const std::size_t n = sufficient.size();
+  std::vector<komo::BoundBudget> budgets(n);
+  std::stop_source spare;  // the later stages' stop
+  const std::stop_callback forward(how.stop, [&spare] { spare.request_stop(); });
+  for (std::size_t i = 0; i < n; ++i) {
+    budgets[i] = budget(*sufficient[i]->bound);
+    budgets[i].stop = i == 0 ? how.stop : spare.get_token();
+  }
+  std::vector<komo::BoundVerdict> verdicts(n);
+  std::vector<std::exception_ptr> errors(n);
+  const auto solve = [&](std::size_t i) {
+    try {
+      std::mt19937_64 own = rng;
+      verdicts[i] = sufficient[i]->bound->solve(query, budgets[i], own);
+    } catch (...) {
+      errors[i] = std::current_exception();
+    }
+  };
+  std::vector<std::jthread> beside;
+  if (how.threads >= 2)
+    for (std::size_t i = 1; i < n; ++i) beside.emplace_back(solve, i);
+  std::string sufficient_failures;
+  for (std::size_t i = 0; i < n; ++i) {
+    if (i == 0 || beside.empty())
+      solve(i);
+    else
+      beside[i - 1].join();
+    if (errors[i]) {
+      spare.request_stop();
+      std::rethrow_exception(errors[i]);
+    }
+    komo::BoundVerdict& v = verdicts[i];
+    if (observe) observe(v);
     if (v.feasible) {
+      spare.request_stop();  // before the threads beside are joined
       out.accepted = true;
       out.verdict = std::move(v);
       return out;
     }
+    const char* title = boundTitle(sufficient[i]->bound->kind());
     spdlog::info("{}: {} failed: {}", label, title, v.reason);
     if (!sufficient_failures.empty()) sufficient_failures += "; ";
     sufficient_failures += fmt::format("{}: {}", title, v.reason);

@@ -4,10 +4,15 @@
 // candidate being evaluated the necessary bounds (P_pose, P_seq) must all pass, in order, and
 // then the first sufficient bound that succeeds (P_full, else P_RRT) gives the trajectory. An
 // ablation (drop P_pose, P_RRT first, a fake bound in a test) is a change of the list.
+//
+// Threads: the bounds of one hierarchy may run concurrently (the sufficient ones of one
+// candidate, evaluateCandidate), each bound object on one thread at a time; a hierarchy is
+// evaluated by one candidate at a time (the planner builds one per concurrent candidate).
 
 #include <functional>
 #include <memory>
 #include <random>
+#include <stop_token>
 #include <string>
 #include <vector>
 
@@ -74,11 +79,25 @@ struct Evaluation {
   std::string reason;
 };
 
-/// Walks the necessary and sufficient stages for query (file comment), each with
-/// budget(bound), all drawing from rng in order; query.previous is set to the last necessary
-/// verdict for the stages after it. label names the candidate in the log.
+/// How evaluateCandidate may spend threads and when it may give up.
+struct EvaluationOptions {
+  /// At least 2: every sufficient stage after the first runs on a thread of its own beside it
+  /// (P_RRT beside P_full), stopped as soon as a stage before it succeeds.
+  int threads = 1;
+  /// Requested when the caller no longer needs the evaluation (a speculative candidate after
+  /// one that was accepted): the bounds stop soon, the result is meaningless.
+  std::stop_token stop;
+};
+
+/// Walks the necessary stages for query (file comment), in order, each with budget(bound), all
+/// drawing from rng in order; then the sufficient stages, each from its own copy of rng as the
+/// necessary stages left it, so that every verdict depends on its inputs only and the verdicts
+/// (and what observe sees: the stages a walk in order reaches, in order) are the same for any
+/// options.threads. query.previous is set to the last necessary verdict for the stages after
+/// it. label names the candidate in the log. observe is called on the calling thread.
 Evaluation evaluateCandidate(const Hierarchy& hierarchy, komo::BoundQuery query,
                              const BudgetFor& budget, std::mt19937_64& rng,
-                             const VerdictObserver& observe, const std::string& label);
+                             const VerdictObserver& observe, const std::string& label,
+                             const EvaluationOptions& how = {});
 
 }  // namespace baustelle::planner

@@ -2,9 +2,11 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <limits>
+#include <thread>
 #include <type_traits>
 
 #include "core/error.hpp"
@@ -21,6 +23,10 @@ komo::BoundOptions PlannerOptions::defaultBoundOptions() {
   o.t_max_seq = 30.0;
   o.t_max_full = 60.0;
   return o;
+}
+
+int PlannerOptions::defaultThreads() {
+  return std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
 }
 
 std::optional<StabilityMode> parseStabilityMode(std::string_view name) {
@@ -189,6 +195,7 @@ void validate(const PlannerOptions& o) {
   // 20, 4 s and 8). The margins and tolerances (defaults 0.1, 0.02, 0, 0.1 and 0.001 m,
   // insertion 0.15 m in 4 slices) are bounded where they still mean something.
   if (o.n_max < 1 || o.n_max > 8) bad("--n-max", o.n_max, "must be between 1 and 8");
+  if (o.threads < 1 || o.threads > 256) bad("--threads", o.threads, "must be between 1 and 256");
   if (o.max_expansions < 1 || o.max_expansions > 10'000'000)
     bad("--expansions", o.max_expansions, "must be between 1 and 10000000");
   if (o.min_candidates < 1 || o.min_candidates > 100'000)

@@ -99,11 +99,18 @@ struct PlannerOptions {
   /// millimetres of clearance (--min-insertion-angle; 0 disables).
   double min_insertion_angle = 10;
 
+  /// Threads the planner may use (--threads; default: the machine's cores). Not recorded in the
+  /// plan: the plan is the same for any number (planner.hpp, "Threads").
+  int threads = defaultThreads();
+
   /// The planner's bound defaults (see bound).
   static komo::BoundOptions defaultBoundOptions();
+  /// std::thread::hardware_concurrency(), at least 1.
+  static int defaultThreads();
 };
 
-/// Options as JSON, keys named after the CLI flags ("psi", "n_max", "expansions",
+/// Options as JSON (all but threads, which does not change the plan), keys named after the CLI
+/// flags ("psi", "n_max", "expansions",
 /// "min_candidates", "epsilon", "max_candidates", "rrt", "part_scale", "n_t", "phase_duration",
 /// "max_restarts", "t_max_pose", "t_max_seq", "t_max_full", "rrt_iterations",
 /// "rrt_retry_iterations", "retry_restarts", "rrt_resolution", "robot_margin",
@@ -114,7 +121,7 @@ struct PlannerOptions {
 /// "prop_event_seconds").
 nlohmann::json toJson(const PlannerOptions& options);
 
-/// The inverse of toJson; missing keys keep their defaults, except "stability": a plan written
+/// The inverse of toJson (threads: the default); missing keys keep their defaults, except "stability": a plan written
 /// before certification (without the key) continues as it was made, ranking only. Throws
 /// InputError(file, "/options/KEY", problem) for a wrong type or an invalid value.
 PlannerOptions optionsFromJson(const nlohmann::json& j, const std::string& file);

@@ -69,6 +69,19 @@ void SubgoalCounts::add(const komo::BoundVerdict& v) {
   seconds[static_cast<int>(v.kind)] += v.seconds;
 }
 
+void SubgoalCounts::add(const SubgoalCounts& other) {
+  for (int k = 0; k < kNumBoundKinds; ++k) {
+    plan::BoundAttempts& a = attempts[k];
+    const plan::BoundAttempts& b = other.attempts[k];
+    a.calls += b.calls;
+    a.solves += b.solves;
+    a.restarts += b.restarts;
+    a.restarted += b.restarted;
+    a.feasible += b.feasible;
+    seconds[k] += other.seconds[k];
+  }
+}
+
 plan::SubgoalBlock subgoalBlock(const Design& design, const TeamRecord& team, int index, double t0,
                                 const Candidate& chosen, const komo::BoundVerdict& verdict,
                                 const SubgoalSearch& search, const SubgoalCounts& counts,

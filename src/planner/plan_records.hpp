@@ -36,6 +36,7 @@ struct SubgoalCounts {
   std::array<plan::BoundAttempts, kNumBoundKinds> attempts{};
   std::array<double, kNumBoundKinds> seconds{};  ///< kStab: logic and P_stab
   void add(const komo::BoundVerdict& v);
+  void add(const SubgoalCounts& other);
 };
 
 /// How the search went for the committed subgoal.

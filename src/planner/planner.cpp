@@ -5,6 +5,8 @@
 #include <map>
 #include <numbers>
 #include <random>
+#include <stop_token>
+#include <thread>
 
 #include <fmt/format.h>
 #include <spdlog/spdlog.h>
@@ -37,6 +39,12 @@ Vec3 releaseDirection(const plan::Plan& plan) {
   return Vec3(d[0], d[1], d[2]);
 }
 
+/// Candidates evaluated speculatively beside the first: with 2 threads the second goes to the
+/// first candidate's P_RRT (beside its P_full), each further one to a candidate ahead. One
+/// candidate in almost every subgoal of the pavilion is accepted, while P_full fails in one in
+/// six (issue 16), so a second thread does more for P_RRT than for the next candidate.
+int candidatesAhead(const PlannerOptions& options) { return std::max(0, options.threads - 2); }
+
 /// The outcome of one subgoal attempt at one horizon.
 struct Attempt {
   bool success = false;
@@ -55,8 +63,10 @@ class Planner {
         seed_(seed),
         source_(design_, *in.domain),
         stability_model_(makeStabilityModel(design_)),
-        hierarchy_(defaultHierarchy(options, stability_model_)),
         failures_(design_.size()) {
+    // One hierarchy per candidate evaluated at once (its bounds may keep workspaces).
+    for (int k = 0; k < 1 + candidatesAhead(options); ++k)
+      hierarchies_.push_back(defaultHierarchy(options, stability_model_));
     SiteOptions site;
     site.part_scale = options.part_scale;
     layout_ = computeSiteLayout(design_, *in.crane, *in.mobile, site);
@@ -245,7 +255,7 @@ class Planner {
     // Certified: attempt() takes only candidates whose every state stands with props, the
     // fewest new ones first (CertifiedOrder), from this base.
     if (shoring_) shoring_->setBase(placed, props_);
-    komo::Bound* stab = rankBound(hierarchy_);
+    komo::Bound* stab = rankBound(hierarchies_[0]);
     for (Candidate& c : found.candidates) {
       if (stab != nullptr) {
         komo::BoundQuery q;
@@ -351,15 +361,54 @@ class Planner {
     komo::StartState start{last_crane_, last_mobile_};
     start.mobile_released = !placed.empty();
     start.release_direction = last_release_;
-    for (std::size_t c = 0;; ++c) {
+    const std::size_t width = 1 + static_cast<std::size_t>(candidatesAhead(options_));
+    for (std::size_t c = 0;;) {
       if (isCancelled()) {
         a.cancelled = true;
         return a;
       }
-      const Candidate* next = order.next();
-      if (next == nullptr) break;
-      const Candidate& cand = *next;
-      ++a.candidates.evaluated;
+      // The next candidates, handed out as a run in order hands them out; under certify only
+      // those that need no certification of their own after the first (CertifiedOrder::ready).
+      std::vector<const Candidate*> batch;
+      while (batch.size() < width && (batch.empty() || !shoring_ || order.ready())) {
+        const Candidate* next = order.next();
+        if (next == nullptr) break;
+        batch.push_back(next);
+      }
+      if (batch.empty()) break;
+      std::vector<Trial> trials = evaluateInOrder(batch, subgoal, n_h, c, placed, start);
+      // What a run in order records: the trials up to the first accepted one, in order.
+      for (std::size_t k = 0; k < trials.size(); ++k) {
+        const Candidate& cand = *batch[k];
+        ++a.candidates.evaluated;
+        counts.add(trials[k].counts);
+        if (trials[k].evaluation.accepted) {
+          a.success = true;
+          a.chosen = cand;
+          a.verdict = std::move(trials[k].evaluation.verdict);
+          return a;
+        }
+        failures_.recordFailure(cand.parts, trials[k].evaluation.reason, subgoal);
+      }
+      c += batch.size();
+    }
+    return a;
+  }
+
+  /// A candidate's evaluation and its bounds' work, not yet recorded.
+  struct Trial {
+    Evaluation evaluation;
+    SubgoalCounts counts;
+    std::exception_ptr error;
+  };
+
+  /// Candidate cand, the c-th of the attempt (its random numbers: seed, subgoal, n_h, c), through
+  /// hierarchy h. Reads only what no thread changes during an attempt.
+  Trial trial(const Hierarchy& h, const Candidate& cand, int subgoal, int n_h, std::size_t c,
+              const std::vector<int>& placed, const komo::StartState& start,
+              const EvaluationOptions& how) const {
+    Trial t;
+    try {
       std::seed_seq seq_seed{static_cast<std::uint32_t>(seed_),
                              static_cast<std::uint32_t>(seed_ >> 32),
                              static_cast<std::uint32_t>(subgoal), static_cast<std::uint32_t>(n_h),
@@ -373,20 +422,46 @@ class Planner {
       query.start = &start;
       query.placed = placed;
       query.new_parts = cand.parts;
-      Evaluation e = evaluateCandidate(
-          hierarchy_, query,
-          [&](const komo::Bound& b) { return retryBudget(b, cand.retried, options_); }, rng,
-          [&](const komo::BoundVerdict& v) { counts.add(v); },
-          fmt::format("{}", fmt::join(idsOf(cand.parts), ",")));
-      if (e.accepted) {
-        a.success = true;
-        a.chosen = cand;
-        a.verdict = std::move(e.verdict);
-        return a;
-      }
-      failures_.recordFailure(cand.parts, e.reason, subgoal);
+      t.evaluation = evaluateCandidate(
+          h, query, [&](const komo::Bound& b) { return retryBudget(b, cand.retried, options_); },
+          rng, [&](const komo::BoundVerdict& v) { t.counts.add(v); },
+          fmt::format("{}", fmt::join(idsOf(cand.parts), ",")), how);
+    } catch (...) {
+      t.error = std::current_exception();
     }
-    return a;
+    return t;
+  }
+
+  /// The trials of batch (the c-th candidate of the attempt and those after it), the first on
+  /// this thread and the others speculatively beside it, up to the first accepted one: the
+  /// later ones are stopped and dropped, so the result is that of evaluating them one by one.
+  std::vector<Trial> evaluateInOrder(const std::vector<const Candidate*>& batch, int subgoal,
+                                     int n_h, std::size_t c, const std::vector<int>& placed,
+                                     const komo::StartState& start) const {
+    std::vector<Trial> trials(batch.size());
+    std::size_t used = batch.size();
+    {
+      std::stop_source ahead;
+      std::vector<std::jthread> workers;
+      for (std::size_t k = 1; k < batch.size(); ++k)
+        workers.emplace_back([&, k] {
+          trials[k] = trial(hierarchies_[k], *batch[k], subgoal, n_h, c + k, placed, start,
+                            {.threads = 1, .stop = ahead.get_token()});
+        });
+      trials[0] = trial(hierarchies_[0], *batch[0], subgoal, n_h, c, placed, start,
+                        {.threads = options_.threads});
+      for (std::size_t k = 0; k < batch.size(); ++k) {
+        if (k > 0) workers[k - 1].join();
+        if (trials[k].error || trials[k].evaluation.accepted) {
+          used = k + 1;
+          break;
+        }
+      }
+      ahead.request_stop();
+    }  // the workers after the first accepted one are joined here
+    trials.resize(used);
+    if (trials.back().error) std::rethrow_exception(trials.back().error);
+    return trials;
   }
 
   /// Step 4 of planner.hpp.
@@ -447,7 +522,7 @@ class Planner {
   TeamRecord team_;
   SkeletonSource source_;
   StabilityModel stability_model_;
-  Hierarchy hierarchy_;
+  std::vector<Hierarchy> hierarchies_;  ///< [0]: the main thread's; one per candidate ahead
   FailureMemory failures_;
   std::vector<char> placed_;
   std::map<int, std::string> blocked_by_;   ///< parts whose insertion is blocked, and by which
@@ -471,8 +546,8 @@ PlanResult runPlanner(const PlanInput& input, const PlannerOptions& options_in,
                       std::uint64_t seed_in, const std::string& out_path, const plan::Plan* resume,
                       const std::string& resume_file, const ProgressCallback& progress,
                       const CancelCallback& cancelled) {
-  const PlannerOptions options =
-      resume ? optionsFromJson(resume->header.options, resume_file) : options_in;
+  PlannerOptions options = resume ? optionsFromJson(resume->header.options, resume_file) : options_in;
+  options.threads = options_in.threads;  // not recorded: the plan is the same for any number
   const std::uint64_t seed = resume ? resume->header.seed : seed_in;
   validate(options);
   Planner planner(input, options, seed);

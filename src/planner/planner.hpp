@@ -18,6 +18,17 @@
 // seeded by (seed, i, n_h, c), so a run resumed from its plan file continues exactly as the
 // uninterrupted run would.
 //
+// Threads (options.threads): with two, P_RRT runs beside P_full of the same candidate (its verdict
+// used only when P_full fails); each further thread evaluates one more candidate speculatively
+// beside the first, in rank order. A candidate's verdicts depend only on its inputs (each
+// sufficient bound has its own copy of the random numbers, hierarchy.hpp), the first accepted
+// candidate in rank order wins, and the work of the candidates after it is stopped and dropped:
+// counts, failure memory and plan are exactly those of one thread. Candidates are certified
+// (--stability certify) on the calling thread, in order, and one is evaluated ahead only when it
+// needs no certification of its own (CertifiedOrder::ready). The wall-clock safety nets (t_max)
+// are the one way the thread count could change a plan: a bound on a loaded core could hit one
+// that it would not have hit alone; a run that hits one says so in its log.
+//
 // The stages are units of their own: candidates.hpp (steps 1-2), hierarchy.hpp (step 3),
 // plan_records.hpp (step 4), horizon.hpp, failure_memory.hpp (parts that failed wait) and
 // statistics.hpp (the run's table).
@@ -58,7 +69,8 @@ struct Progress {
   std::string message;          ///< what just happened, one line
 };
 using ProgressCallback = std::function<void(const Progress&)>;
-/// Asked before every subgoal and every candidate: true stops the run there. The plan file then
+/// Asked before every subgoal and every candidate (every batch of candidates evaluated at once,
+/// with threads): true stops the run there. The plan file then
 /// holds the last committed subgoal, exactly as after a kill, so `--resume` continues it to the
 /// plan of the uninterrupted run (the Python module's Ctrl-C and progress callbacks use it).
 using CancelCallback = std::function<bool()>;

@@ -3,8 +3,12 @@
 // statistics, and the options' JSON.
 #include <gtest/gtest.h>
 
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <random>
+#include <stop_token>
+#include <thread>
 
 #include "core/error.hpp"
 #include "komo/bounds.hpp"
@@ -148,7 +152,15 @@ TEST(CertifiedOrder, HandsOutTheEagerOrderAndCertifiesNoMoreThanNeeded) {
     });
     CertifiedOrder lazy(all, certify);
     std::vector<int> handed;
-    while (const Candidate* c = lazy.next()) handed.push_back(c->order);
+    for (;;) {
+      // ready() says whether next() certifies nothing (the planner's candidates ahead).
+      const bool ready = lazy.ready();
+      const int before = lazy.certified();
+      const Candidate* c = lazy.next();
+      EXPECT_EQ(ready, lazy.certified() == before) << "trial " << trial;
+      if (c == nullptr) break;
+      handed.push_back(c->order);
+    }
     EXPECT_EQ(handed, orders(eager)) << "trial " << trial;
     EXPECT_EQ(lazy.certified(), n);
   }
@@ -324,6 +336,87 @@ TEST(Hierarchy, AFailedNecessaryBoundStopsTheWalkWithItsReason) {
   EXPECT_EQ(fake(a, 0).previous, K::kStab);  // none
 }
 
+/// A bound that fails only once it is told to stop (or after 20 s), as a long solve would.
+class StoppableBound final : public komo::Bound {
+ public:
+  explicit StoppableBound(BoundKind kind) : kind_(kind) {}
+  BoundKind kind() const override { return kind_; }
+  komo::BoundBudget defaultBudget() const override { return {}; }
+  komo::BoundVerdict solve(const komo::BoundQuery&, const komo::BoundBudget& budget,
+                           std::mt19937_64&) override {
+    const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
+    while (!budget.stop.stop_requested() && std::chrono::steady_clock::now() < until)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
+    stopped = budget.stop.stop_requested();
+    komo::BoundVerdict v;
+    v.kind = kind_;
+    v.reason = "stopped";
+    return v;
+  }
+  std::atomic<bool> stopped = false;
+
+ private:
+  BoundKind kind_;
+};
+
+TEST(Hierarchy, ThreadsGiveTheVerdictsAndObservationsOfOneThread) {
+  using R = StageRole;
+  using K = BoundKind;
+  for (const bool full_ok : {false, true}) {
+    Hierarchy h = fakes({{R::kNecessary, K::kPose, true},
+                         {R::kNecessary, K::kSeq, true},
+                         {R::kSufficient, K::kFull, full_ok},
+                         {R::kSufficient, K::kRrt, true}});
+    std::vector<std::vector<BoundKind>> seen(2);
+    std::vector<Evaluation> e;
+    for (const int threads : {1, 2}) {
+      std::mt19937_64 rng(5);
+      e.push_back(evaluateCandidate(
+          h, komo::BoundQuery{}, [](const komo::Bound& b) { return b.defaultBudget(); }, rng,
+          [&](const komo::BoundVerdict& v) { seen[threads - 1].push_back(v.kind); }, "test",
+          {.threads = threads}));
+    }
+    EXPECT_EQ(seen[0], seen[1]);
+    EXPECT_EQ(seen[0].size(), full_ok ? 3u : 4u);  // P_RRT is seen only when P_full failed
+    EXPECT_EQ(e[0].verdict.kind, e[1].verdict.kind);
+    EXPECT_EQ(e[0].verdict.cost, e[1].verdict.cost);  // the same random numbers
+    EXPECT_EQ(e[0].verdict.kind, full_ok ? K::kFull : K::kRrt);
+  }
+}
+
+TEST(Hierarchy, ABoundBesideOneThatSucceededIsStoppedAndUnseen) {
+  using R = StageRole;
+  using K = BoundKind;
+  Hierarchy h = fakes({{R::kNecessary, K::kPose, true}, {R::kSufficient, K::kFull, true}});
+  h.push_back({R::kSufficient, std::make_unique<StoppableBound>(K::kRrt)});
+  std::vector<BoundKind> seen;
+  std::mt19937_64 rng(1);
+  const auto start = std::chrono::steady_clock::now();
+  const Evaluation e = evaluateCandidate(
+      h, komo::BoundQuery{}, [](const komo::Bound& b) { return b.defaultBudget(); }, rng,
+      [&](const komo::BoundVerdict& v) { seen.push_back(v.kind); }, "test", {.threads = 2});
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(10));
+  EXPECT_TRUE(e.accepted);
+  EXPECT_EQ(e.verdict.kind, K::kFull);
+  EXPECT_EQ(seen, (std::vector<BoundKind>{K::kPose, K::kFull}));
+  EXPECT_TRUE(static_cast<StoppableBound&>(*h[2].bound).stopped);
+  // A speculative candidate the caller gives up stops in whatever bound it is.
+  Hierarchy slow;
+  slow.push_back({R::kNecessary, std::make_unique<StoppableBound>(K::kPose)});
+  std::stop_source give_up;
+  std::jthread caller([&] {
+    std::mt19937_64 r(1);
+    EXPECT_FALSE(evaluateCandidate(
+                     slow, komo::BoundQuery{},
+                     [](const komo::Bound& b) { return b.defaultBudget(); }, r, {}, "test",
+                     {.stop = give_up.get_token()})
+                     .accepted);
+  });
+  give_up.request_stop();
+  caller.join();
+  EXPECT_TRUE(static_cast<StoppableBound&>(*slow[0].bound).stopped);
+}
+
 TEST(Hierarchy, DefaultIsStabPoseSeqFullRrt) {
   PlannerOptions o;
   const StabilityModel empty;
@@ -415,6 +508,12 @@ TEST(Options, JsonRoundTripAndValidation) {
   bad = toJson(o);
   bad["psi"] = 3;
   EXPECT_THROW(optionsFromJson(bad, "p.json"), InputError);
+  // Threads do not change the plan, so the plan does not record them.
+  o.threads = 3;
+  EXPECT_FALSE(toJson(o).contains("threads"));
+  EXPECT_GE(PlannerOptions{}.threads, 1);
+  o.threads = 0;
+  EXPECT_THROW(validate(o), InputError);
 }
 
 // Issue 18: options that a plan file or the CLI may carry but no run can afford (n_t = 100000

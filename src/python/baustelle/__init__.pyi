@@ -201,6 +201,7 @@ def plan(
     param: Mapping[str, float] | Iterable[str] | None = None,
     design_seed: int = ...,
     seed: int = ...,
+    threads: int = ...,
     psi: str = ...,
     stability: str = ...,
     n_max: int = ...,

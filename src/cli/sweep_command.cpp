@@ -260,9 +260,8 @@ int runOne(const std::string& out, const std::string& id, int concurrent) {
   for (const auto& a : args.at("argv")) argv.push_back(a.get<std::string>());
   argv.insert(argv.end(), {"--out", plan});
   // The runs at a time share the machine's cores (unless the spec gives --threads).
-  if (std::none_of(argv.begin(), argv.end(), [](const std::string& a) {
-        return a.starts_with("--threads");
-      }))
+  if (std::none_of(argv.begin(), argv.end(),
+                   [](const std::string& a) { return a.starts_with("--threads"); }))
     argv.insert(argv.end(),
                 {"--threads", std::to_string(std::max(1, planner::PlannerOptions::defaultThreads() /
                                                              std::max(1, concurrent)))});

@@ -14,11 +14,11 @@
 
 #include <random>
 #include <span>
-#include <stop_token>
 #include <string>
 
 #include <nlohmann/json.hpp>
 
+#include "core/stop_flag.hpp"
 #include "komo/recheck.hpp"
 #include "komo/scene.hpp"
 #include "komo/skeleton.hpp"
@@ -51,7 +51,7 @@ struct BoundBudget {
   double t_max = 0;        ///< s: P_pose, P_seq, P_full per call; P_RRT per phase
   /// Requested when the caller no longer needs the verdict (a speculative solve, planner/
   /// hierarchy.hpp): the bound returns soon, with any verdict (the caller discards it).
-  std::stop_token stop;
+  const StopFlag* stop = nullptr;
 };
 
 /// A bound's answer.

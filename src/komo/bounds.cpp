@@ -118,7 +118,7 @@ BoundVerdict solveWithRestarts(ProblemKind kind, const Scene& scene, const Skele
     out.feasible = solveOnce(problem, x, options, t_max - clock.seconds(), al, out);
     if (out.feasible) break;
     if (!options.restarts || clock.seconds() >= t_max || out.restarts >= options.max_restarts ||
-        options.solver.stop.stop_requested())
+        stopRequested(options.solver.stop))
       break;
     x = out.last.x;
     problem.recentreGrasps(x);

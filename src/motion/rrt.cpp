@@ -335,7 +335,7 @@ PhasePlan planPhase(PhaseContext& ctx, const RrtOptions& o, std::mt19937_64& rng
   const ob::PlannerTerminationCondition ptc([&] {
     if (!defaults && iterations >= o.max_iterations) return true;
     ++iterations;
-    return clock.seconds() > o.t_max || o.stop.stop_requested();
+    return clock.seconds() > o.t_max || stopRequested(o.stop);
   });
   const ob::PlannerStatus status = planner->solve(ptc);
   plan.iterations = iterations;
@@ -544,7 +544,7 @@ komo::BoundVerdict planAndSmooth(const komo::Scene& scene, const komo::Skeleton&
   // Smoothing runs even when the path fails the re-check: the path is collision-free at its
   // checked states, and what the finer re-check finds between them (a millimetre at a tight
   // placement) is what P_full's margins push away; the verdict is then the smoothed path's.
-  if (rrt.smooth && !rrt.stop.stop_requested()) {
+  if (rrt.smooth && !stopRequested(rrt.stop)) {
     komo::BoundOptions smoothing = options;
     smoothing.komo.collision_substeps =
         std::max(options.komo.collision_substeps, rrt.smoothing_substeps);

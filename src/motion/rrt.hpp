@@ -24,12 +24,12 @@
 // t_max is not hit.
 
 #include <random>
-#include <stop_token>
 #include <string>
 #include <vector>
 
 #include <nlohmann/json.hpp>
 
+#include "core/stop_flag.hpp"
 #include "komo/bounds.hpp"
 
 namespace baustelle::motion {
@@ -62,7 +62,7 @@ struct RrtOptions {
   double tolerance = 1e-3;  ///< m of penetration allowed per pair (the re-check's default)
   /// Requested when the caller no longer needs the verdict: RRT-Connect stops, nothing is
   /// smoothed (komo::BoundBudget::stop).
-  std::stop_token stop;
+  const StopFlag* stop = nullptr;
 };
 
 /// What P_RRT did.

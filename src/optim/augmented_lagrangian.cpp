@@ -392,7 +392,7 @@ NlpResult AugmentedLagrangianSolver::solve(NlpProblem& problem, const NlpStart& 
     w.loadJacobian(w.current);
     double nu = 2.0;
     for (int it = 0; it < o.maxInnerIterations; ++it) {
-      if (seconds(t0) > o.timeBudget || o.stop.stop_requested()) return InnerExit::kTimeLimit;
+      if (seconds(t0) > o.timeBudget || stopRequested(o.stop)) return InnerExit::kTimeLimit;
       w.weightedResidual = w.weights.cwiseProduct(w.shifted);
       w.J.multiplyTransposed(w.weightedResidual, w.gradient);
       w.gram.assemble(w.J, w.weights, w.gramValues);
@@ -433,7 +433,7 @@ NlpResult AugmentedLagrangianSolver::solve(NlpProblem& problem, const NlpStart& 
           damping = o.maxDamping;
           return InnerExit::kStuck;
         }
-        if (seconds(t0) > o.timeBudget || o.stop.stop_requested()) return InnerExit::kTimeLimit;
+        if (seconds(t0) > o.timeBudget || stopRequested(o.stop)) return InnerExit::kTimeLimit;
       }
     }
     return InnerExit::kIterationLimit;

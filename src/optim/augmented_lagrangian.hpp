@@ -58,8 +58,8 @@
 #include <functional>
 #include <limits>
 #include <memory>
-#include <stop_token>
 
+#include "core/stop_flag.hpp"
 #include "optim/nlp.hpp"
 
 namespace baustelle {
@@ -92,7 +92,7 @@ struct AugmentedLagrangianOptions {
   double timeBudget = std::numeric_limits<double>::infinity();
   /// When stop is requested the solve ends as at the time budget: the caller has no use for
   /// the result any more (a speculative solve whose answer is not needed, planner/hierarchy.hpp).
-  std::stop_token stop;
+  const StopFlag* stop = nullptr;
 
   /// Initial penalty mu (ignored when NlpStart::penalty > 0); <= 0 picks it from the initial
   /// point as 10 max(1, cost) / max(1, |c+|^2 / 2) (Birgin and Martinez, ALGENCAN), which

@@ -95,11 +95,10 @@ Evaluation evaluateCandidate(const Hierarchy& hierarchy, komo::BoundQuery query,
   // each stopped once a stage before it has succeeded; their verdicts are taken in order.
   const std::size_t n = sufficient.size();
   std::vector<komo::BoundBudget> budgets(n);
-  std::stop_source spare;  // the later stages' stop
-  const std::stop_callback forward(how.stop, [&spare] { spare.request_stop(); });
+  StopFlag spare(how.stop);  // the later stages': requested here or by the caller
   for (std::size_t i = 0; i < n; ++i) {
     budgets[i] = budget(*sufficient[i]->bound);
-    budgets[i].stop = i == 0 ? how.stop : spare.get_token();
+    budgets[i].stop = i == 0 ? how.stop : &spare;
   }
   std::vector<komo::BoundVerdict> verdicts(n);
   std::vector<std::exception_ptr> errors(n);
@@ -121,13 +120,13 @@ Evaluation evaluateCandidate(const Hierarchy& hierarchy, komo::BoundQuery query,
     else
       beside[i - 1].join();
     if (errors[i]) {
-      spare.request_stop();
+      spare.request();
       std::rethrow_exception(errors[i]);
     }
     komo::BoundVerdict& v = verdicts[i];
     if (observe) observe(v);
     if (v.feasible) {
-      spare.request_stop();  // before the threads beside are joined
+      spare.request();  // before the threads beside are joined
       out.accepted = true;
       out.verdict = std::move(v);
       return out;

@@ -12,10 +12,10 @@
 #include <functional>
 #include <memory>
 #include <random>
-#include <stop_token>
 #include <string>
 #include <vector>
 
+#include "core/stop_flag.hpp"
 #include "komo/bound.hpp"
 #include "planner/options.hpp"
 #include "stability/bound.hpp"
@@ -86,7 +86,7 @@ struct EvaluationOptions {
   int threads = 1;
   /// Requested when the caller no longer needs the evaluation (a speculative candidate after
   /// one that was accepted): the bounds stop soon, the result is meaningless.
-  std::stop_token stop;
+  const StopFlag* stop = nullptr;
 };
 
 /// Walks the necessary stages for query (file comment), in order, each with budget(bound), all

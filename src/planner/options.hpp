@@ -121,9 +121,10 @@ struct PlannerOptions {
 /// "prop_event_seconds").
 nlohmann::json toJson(const PlannerOptions& options);
 
-/// The inverse of toJson (threads: the default); missing keys keep their defaults, except "stability": a plan written
-/// before certification (without the key) continues as it was made, ranking only. Throws
-/// InputError(file, "/options/KEY", problem) for a wrong type or an invalid value.
+/// The inverse of toJson (threads: the default); missing keys keep their defaults, except
+/// "stability": a plan written before certification (without the key) continues as it was made,
+/// ranking only. Throws InputError(file, "/options/KEY", problem) for a wrong type or an invalid
+/// value.
 PlannerOptions optionsFromJson(const nlohmann::json& j, const std::string& file);
 
 /// Throws InputError("--FLAG", value, problem) for nonsense (n_max < 1, n_t < 2, negative

@@ -5,7 +5,6 @@
 #include <map>
 #include <numbers>
 #include <random>
-#include <stop_token>
 #include <thread>
 
 #include <fmt/format.h>
@@ -14,6 +13,7 @@
 #include "assembly/insertion.hpp"
 #include "core/error.hpp"
 #include "core/hash.hpp"
+#include "core/stop_flag.hpp"
 #include "core/stopwatch.hpp"
 #include "komo/scene.hpp"
 #include "planner/candidates.hpp"
@@ -441,12 +441,12 @@ class Planner {
     std::vector<Trial> trials(batch.size());
     std::size_t used = batch.size();
     {
-      std::stop_source ahead;
+      StopFlag ahead;
       std::vector<std::jthread> workers;
       for (std::size_t k = 1; k < batch.size(); ++k)
         workers.emplace_back([&, k] {
           trials[k] = trial(hierarchies_[k], *batch[k], subgoal, n_h, c + k, placed, start,
-                            {.threads = 1, .stop = ahead.get_token()});
+                            {.threads = 1, .stop = &ahead});
         });
       trials[0] = trial(hierarchies_[0], *batch[0], subgoal, n_h, c, placed, start,
                         {.threads = options_.threads});
@@ -457,7 +457,7 @@ class Planner {
           break;
         }
       }
-      ahead.request_stop();
+      ahead.request();
     }  // the workers after the first accepted one are joined here
     trials.resize(used);
     if (trials.back().error) std::rethrow_exception(trials.back().error);
@@ -546,7 +546,8 @@ PlanResult runPlanner(const PlanInput& input, const PlannerOptions& options_in,
                       std::uint64_t seed_in, const std::string& out_path, const plan::Plan* resume,
                       const std::string& resume_file, const ProgressCallback& progress,
                       const CancelCallback& cancelled) {
-  PlannerOptions options = resume ? optionsFromJson(resume->header.options, resume_file) : options_in;
+  PlannerOptions options =
+      resume ? optionsFromJson(resume->header.options, resume_file) : options_in;
   options.threads = options_in.threads;  // not recorded: the plan is the same for any number
   const std::uint64_t seed = resume ? resume->header.seed : seed_in;
   validate(options);

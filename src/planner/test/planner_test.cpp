@@ -7,7 +7,6 @@
 #include <chrono>
 #include <cmath>
 #include <random>
-#include <stop_token>
 #include <thread>
 
 #include "core/error.hpp"
@@ -345,9 +344,9 @@ class StoppableBound final : public komo::Bound {
   komo::BoundVerdict solve(const komo::BoundQuery&, const komo::BoundBudget& budget,
                            std::mt19937_64&) override {
     const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(20);
-    while (!budget.stop.stop_requested() && std::chrono::steady_clock::now() < until)
+    while (!stopRequested(budget.stop) && std::chrono::steady_clock::now() < until)
       std::this_thread::sleep_for(std::chrono::milliseconds(1));
-    stopped = budget.stop.stop_requested();
+    stopped = stopRequested(budget.stop);
     komo::BoundVerdict v;
     v.kind = kind_;
     v.reason = "stopped";
@@ -403,16 +402,15 @@ TEST(Hierarchy, ABoundBesideOneThatSucceededIsStoppedAndUnseen) {
   // A speculative candidate the caller gives up stops in whatever bound it is.
   Hierarchy slow;
   slow.push_back({R::kNecessary, std::make_unique<StoppableBound>(K::kPose)});
-  std::stop_source give_up;
+  StopFlag give_up;
   std::jthread caller([&] {
     std::mt19937_64 r(1);
-    EXPECT_FALSE(evaluateCandidate(
-                     slow, komo::BoundQuery{},
-                     [](const komo::Bound& b) { return b.defaultBudget(); }, r, {}, "test",
-                     {.stop = give_up.get_token()})
+    EXPECT_FALSE(evaluateCandidate(slow, komo::BoundQuery{},
+                                   [](const komo::Bound& b) { return b.defaultBudget(); }, r, {},
+                                   "test", {.stop = &give_up})
                      .accepted);
   });
-  give_up.request_stop();
+  give_up.request();
   caller.join();
   EXPECT_TRUE(static_cast<StoppableBound&>(*slow[0].bound).stopped);
 }

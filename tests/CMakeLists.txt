@@ -3,6 +3,7 @@
 # COST: about the seconds each takes in the release build, so that ctest starts the long ones
 # (plan_cli is a minute of the release test phase) first, beside the unit tests, not last.
 set(cli_test_cost_plan_cli 70)
+set(cli_test_cost_plan_threads_cli 90)
 set(cli_test_cost_hostile_cli 35)
 set(cli_test_cost_report_cli 25)
 set(cli_test_cost_verify_cli 5)

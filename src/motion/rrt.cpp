@@ -471,6 +471,12 @@ komo::BoundVerdict planAndSmooth(const komo::Scene& scene, const komo::Skeleton&
   std::array<Eigen::VectorXd, kNumRobots> offset;  // continuous joints' accumulated turns
   for (int r = 0; r < kNumRobots; ++r) offset[r] = Eigen::VectorXd::Zero(s.q[r][0].size());
   for (int k = 0; k < K; ++k) {
+    if (stopRequested(rrt.stop)) {  // the caller has no use for the verdict any more
+      bound.reason = "P_RRT stopped by the caller";
+      stats.seconds = clock.seconds();
+      bound.seconds = stats.seconds;
+      return bound;
+    }
     PhaseContext ctx(scene, s, k, rrt);
     std::vector<Eigen::VectorXd> slices;
     if (ctx.dims() == 0) {

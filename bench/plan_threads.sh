@@ -17,8 +17,10 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 for i in $(seq "$runs"); do
   for n in "${counts[@]}"; do
-    /usr/bin/time -o "$tmp/time.$n.$i" -f "%e %U %S" "$build/bin/baustelle" -q plan "${design[@]}" \
-      --threads "$n" --out "$tmp/plan.$n.$i.json" --no-progress || true
+    # (exit 1, parts left, is still a plan to time and compare; GNU time then says so first)
+    /usr/bin/time -o "$tmp/gnu.$n.$i" -f "%e %U %S" "$build/bin/baustelle" -q plan "${design[@]}" \
+      --threads "$n" --out "$tmp/plan.$n.$i.json" --no-progress 2>/dev/null || true
+    tail -n 1 "$tmp/gnu.$n.$i" >"$tmp/time.$n.$i"
     read -r wall user sys <"$tmp/time.$n.$i"
     echo "threads $n run $i: $wall s wall, $user+$sys s cpu"
     python3 "$root/scripts/same-plan.py" "$tmp/plan.${counts[0]}.1.json" "$tmp/plan.$n.$i.json" \

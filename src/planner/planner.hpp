@@ -27,7 +27,8 @@
 // (--stability certify) on the calling thread, in order, and one is evaluated ahead only when it
 // needs no certification of its own (CertifiedOrder::ready). The wall-clock safety nets (t_max)
 // are the one way the thread count could change a plan: a bound on a loaded core could hit one
-// that it would not have hit alone; a run that hits one says so in its log.
+// that it would not have hit alone. They are set far above what the counted budgets need
+// (options.hpp), and the plan does not say whether one was hit.
 //
 // The stages are units of their own: candidates.hpp (steps 1-2), hierarchy.hpp (step 3),
 // plan_records.hpp (step 4), horizon.hpp, failure_memory.hpp (parts that failed wait) and

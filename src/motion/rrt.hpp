@@ -29,6 +29,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/stop_flag.hpp"
 #include "komo/bounds.hpp"
 
 namespace baustelle::motion {
@@ -59,6 +60,9 @@ struct RrtOptions {
   /// resolution-checked.
   bool ompl_defaults = false;
   double tolerance = 1e-3;  ///< m of penetration allowed per pair (the re-check's default)
+  /// Requested when the caller no longer needs the verdict: RRT-Connect stops, nothing is
+  /// smoothed (komo::BoundBudget::stop).
+  const StopFlag* stop = nullptr;
 };
 
 /// What P_RRT did.

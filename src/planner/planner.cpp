@@ -393,7 +393,7 @@ class Planner {
         batch.push_back(next);
       }
       if (batch.empty()) break;
-      std::vector<Trial> trials = evaluateInOrder(batch, subgoal, n_h, c, placed, start);
+      std::vector<Trial> trials = evaluateInOrder(batch, subgoal, n_h, c, placed, start, props);
       // What a run in order records: the trials up to the first accepted one, in order.
       for (std::size_t k = 0; k < trials.size(); ++k) {
         const Candidate& cand = *batch[k];
@@ -420,10 +420,11 @@ class Planner {
   };
 
   /// Candidate cand, the c-th of the attempt (its random numbers: seed, subgoal, n_h, c), through
-  /// hierarchy h. Reads only what no thread changes during an attempt.
+  /// hierarchy h, clear of the props standing then (props: the plan's so far). Reads only what
+  /// no thread changes during an attempt.
   Trial trial(const Hierarchy& h, const Candidate& cand, int subgoal, int n_h, std::size_t c,
               const std::vector<int>& placed, const komo::StartState& start,
-              const EvaluationOptions& how) const {
+              const std::vector<plan::PropRecord>& props, const EvaluationOptions& how) const {
     Trial t;
     try {
       std::seed_seq seq_seed{static_cast<std::uint32_t>(seed_),
@@ -456,7 +457,8 @@ class Planner {
   /// later ones are stopped and dropped, so the result is that of evaluating them one by one.
   std::vector<Trial> evaluateInOrder(const std::vector<const Candidate*>& batch, int subgoal,
                                      int n_h, std::size_t c, const std::vector<int>& placed,
-                                     const komo::StartState& start) const {
+                                     const komo::StartState& start,
+                                     const std::vector<plan::PropRecord>& props) const {
     std::vector<Trial> trials(batch.size());
     std::size_t used = batch.size();
     {
@@ -464,10 +466,10 @@ class Planner {
       std::vector<std::jthread> workers;
       for (std::size_t k = 1; k < batch.size(); ++k)
         workers.emplace_back([&, k] {
-          trials[k] = trial(hierarchies_[k], *batch[k], subgoal, n_h, c + k, placed, start,
+          trials[k] = trial(hierarchies_[k], *batch[k], subgoal, n_h, c + k, placed, start, props,
                             {.threads = 1, .stop = &ahead});
         });
-      trials[0] = trial(hierarchies_[0], *batch[0], subgoal, n_h, c, placed, start,
+      trials[0] = trial(hierarchies_[0], *batch[0], subgoal, n_h, c, placed, start, props,
                         {.threads = options_.threads});
       for (std::size_t k = 0; k < batch.size(); ++k) {
         if (k > 0) workers[k - 1].join();

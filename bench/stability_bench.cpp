@@ -236,48 +236,10 @@ void BM_PavilionSequenceWarm(benchmark::State& st) {
 }
 BENCHMARK(BM_PavilionSequenceWarm)->Unit(benchmark::kMillisecond)->Iterations(1);
 
-// The verifier's job with the design's own connections (connectionDefaults: mu 0.5, 20 kN bolts,
-// 50 kN ground anchors): every prefix of the bottom-up order, as equilibriumSequence runs it on
-// Arg threads. Counters: states, states that stand, simplex iterations.
-void BM_PavilionVerifierSequence(benchmark::State& st) {
-  const Design design = generateDesign("buga");
+// Every prefix of order, as equilibriumSequence runs it on Arg threads. Counters: states,
+// states that stand, simplex iterations.
+void runSequence(benchmark::State& st, const Design& design, const std::vector<int>& order) {
   const StabilityModel model = makeStabilityModel(design);
-  const std::vector<int> order = bottomUp(model);
-  const EquilibriumOptions o = connectionDefaults(design);
-  int standing = 0;
-  long iterations = 0;
-  for (auto _ : st) {
-    const std::vector<EquilibriumResult> seq =
-        equilibriumSequence(model, order, o, static_cast<int>(st.range(0)));
-    standing = 0;
-    iterations = 0;
-    for (const EquilibriumResult& r : seq) {
-      standing += r.stands;
-      iterations += r.iterations;
-    }
-  }
-  st.counters["states"] = model.size();
-  st.counters["standing"] = standing;
-  st.counters["iters"] = static_cast<double>(iterations);
-}
-BENCHMARK(BM_PavilionVerifierSequence)
-    ->Arg(1)
-    ->Arg(2)
-    ->Unit(benchmark::kMillisecond)
-    ->UseRealTime()
-    ->Iterations(1);
-
-// The same along the order of a plan made with --stability rank (tests/data/orders/, 319 of its
-// 376 states fall): the verifier's job for today's default plan, where a falling state costs
-// far more than a standing one. Counters as above; run it with /usr/bin/time for the CPU
-// seconds of both threads.
-void BM_PavilionRankOrderSequence(benchmark::State& st) {
-  const Design design = generateDesign("buga");
-  const StabilityModel model = makeStabilityModel(design);
-  std::ifstream in(BAUSTELLE_SOURCE_DIR "/tests/data/orders/pavilion-rank-seed1.json");
-  const nlohmann::json file = nlohmann::json::parse(in);
-  std::vector<int> order;
-  for (const auto& id : file.at("order")) order.push_back(design.indexOf(id.get<std::string>()));
   const EquilibriumOptions o = connectionDefaults(design);
   int standing = 0;
   long iterations = 0;
@@ -294,6 +256,31 @@ void BM_PavilionRankOrderSequence(benchmark::State& st) {
   st.counters["states"] = static_cast<double>(order.size());
   st.counters["standing"] = standing;
   st.counters["iters"] = static_cast<double>(iterations);
+}
+
+// The verifier's job with the design's own connections (connectionDefaults: mu 0.5, 20 kN bolts,
+// 50 kN ground anchors) along the bottom-up order, every state standing.
+void BM_PavilionVerifierSequence(benchmark::State& st) {
+  const Design design = generateDesign("buga");
+  runSequence(st, design, bottomUp(makeStabilityModel(design)));
+}
+BENCHMARK(BM_PavilionVerifierSequence)
+    ->Arg(1)
+    ->Arg(2)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime()
+    ->Iterations(1);
+
+// The same along the order of a plan made with --stability rank (tests/data/orders/, 319 of its
+// 376 states fall): the verifier's job for today's default plan, where a falling state costs
+// far more than a standing one. Run it with /usr/bin/time for the CPU seconds of both threads.
+void BM_PavilionRankOrderSequence(benchmark::State& st) {
+  const Design design = generateDesign("buga");
+  std::ifstream in(BAUSTELLE_SOURCE_DIR "/tests/data/orders/pavilion-rank-seed1.json");
+  const nlohmann::json file = nlohmann::json::parse(in);
+  std::vector<int> order;
+  for (const auto& id : file.at("order")) order.push_back(design.indexOf(id.get<std::string>()));
+  runSequence(st, design, order);
 }
 BENCHMARK(BM_PavilionRankOrderSequence)
     ->Arg(2)

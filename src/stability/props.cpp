@@ -128,7 +128,7 @@ Shoring::Shoring(const StabilityModel& model, std::vector<PropSite> sites,
   for (int p = 0; p < model_.size(); ++p) site_begin_[p + 1] += site_begin_[p];
 }
 
-std::ranges::iota_view<int, int> Shoring::sitesUnder(int p) const {
+std::pair<int, int> Shoring::sitesUnder(int p) const {
   return {site_begin_[p], site_begin_[p + 1]};
 }
 
@@ -179,16 +179,19 @@ std::optional<NewProps> Shoring::fewestNew(std::span<const int> parts, std::span
   std::vector<int> with(props.begin(), props.end());
   with.push_back(-1);
   for (const PartImbalance& b : now.unbalanced) {
-    for (const int j : sitesUnder(b.part)) {
+    const auto [first, last] = sitesUnder(b.part);
+    for (int j = first; j < last; ++j) {
       if (standing[j]) continue;
       with.back() = j;
       if (check(parts, with).stands) return NewProps{{j}, true};
     }
   }
   std::vector<int> candidates;
-  for (const int p : parts)
-    for (const int j : sitesUnder(p))
+  for (const int p : parts) {
+    const auto [first, last] = sitesUnder(p);
+    for (int j = first; j < last; ++j)
       if (!standing[j]) candidates.push_back(j);
+  }
   std::sort(candidates.begin(), candidates.end());
   return solveIntegerProgram(parts, props, candidates);
 }

@@ -20,8 +20,8 @@
 // node limit instead of a time limit).
 
 #include <optional>
-#include <ranges>
 #include <span>
+#include <utility>
 #include <vector>
 
 #include "design/design.hpp"
@@ -94,8 +94,9 @@ class Shoring {
   const std::vector<PropSite>& sites() const { return sites_; }
   const PropOptions& propOptions() const { return props_; }
   const ShoringCounts& counts() const { return counts_; }
-  /// The site indices under part p.
-  std::ranges::iota_view<int, int> sitesUnder(int p) const;
+  /// The site indices under part p: [first, last). (Not a std::ranges::iota_view: clang 14
+  /// cannot use libstdc++ 12's.)
+  std::pair<int, int> sitesUnder(int p) const;
 
  private:
   std::vector<PointSupport> supportsOf(std::span<const int> props) const;

@@ -502,7 +502,11 @@ std::vector<Vec2> sampleSeeds(const Shell& shell, int n, uint64_t seed) {
                  "the footprint left by the arch cuts is empty or tiny; increase the cut "
                  "distances");
     }
-    const Vec2 p(ux(rng), uy(rng));
+    // y drawn before x, in two statements: the order of a constructor's arguments is
+    // unspecified (GCC draws them right to left, clang left to right: other designs).
+    const double y = uy(rng);
+    const double x = ux(rng);
+    const Vec2 p(x, y);
     if (shell.q(p) <= 1 && shell.insideCuts(p)) seeds.push_back(p);
   }
   return seeds;

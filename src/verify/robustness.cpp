@@ -13,7 +13,12 @@ namespace {
 Vec3 inBall(std::mt19937_64& rng) {
   std::uniform_real_distribution<double> u(-1.0, 1.0);
   while (true) {
-    const Vec3 v(u(rng), u(rng), u(rng));
+    // z, y, x in that order, in statements of their own: the order of a constructor's
+    // arguments is unspecified (GCC right to left, clang left to right).
+    const double z = u(rng);
+    const double y = u(rng);
+    const double x = u(rng);
+    const Vec3 v(x, y, z);
     if (v.squaredNorm() <= 1) return v;
   }
 }

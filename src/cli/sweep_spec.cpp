@@ -139,7 +139,9 @@ SweepSpec parseSweepSpec(const std::string& text, const std::string& file) {
       run.argv = designFlags(design);
       std::string inputs;
       for (std::size_t a = 0; a < spec.axes.size(); ++a) {
-        const auto& [flag, values] = spec.axes[a];
+        // Not a structured binding: clang 14 cannot capture one in the lambda below.
+        const std::string& flag = spec.axes[a].first;
+        const auto& values = spec.axes[a].second;
         const std::string& v = values[index[a]];
         run.values.emplace_back(flag, v);
         const bool no_value = std::find_if(flags.begin(), flags.end(), [&](const auto& f) {

@@ -160,7 +160,8 @@ inline nlohmann::json pavilionPlan() {
 /// every context was most of verify_test's time under ASan), else read as loadPlan reads it.
 inline PlanContext pavilionContext(const nlohmann::json& plan,
                                    const std::string& file = "fixture.plan.json") {
-  if (plan.contains("design") && plan["design"] == pavilionPlan()["design"])
+  static const nlohmann::json fixture_design = pavilionPlan()["design"];  // not a copy a call
+  if (plan.contains("design") && plan["design"] == fixture_design)
     return planContext(plan::fromJson(plan, file), file, pavilion(), dataDir());
   return planFromJson(plan, file, "", dataDir());
 }

@@ -42,6 +42,35 @@ json blockData(const Design& design, int i) {
           {"max_face", static_cast<long>(part.geometry.faces.size()) - 1}};
 }
 
+// A contact polygon as compas_assembly Interface data, as compas_cra stores them in its edges
+// (tests/data/compas/concave-long.json): the polygon's points in world coordinates, its area
+// ("size") and a frame at its first point whose z axis is the interface's normal.
+json interfaceData(const Interface& contact, const std::string& guid_seed) {
+  const std::vector<Vec3>& points = contact.polygon_W;
+  const Vec3 z = contact.normal_W.normalized();
+  Vec3 x = z.unitOrthogonal();
+  for (std::size_t k = 1; k < points.size(); ++k) {
+    const Vec3 edge = points[k] - points[0];
+    const Vec3 in_plane = edge - edge.dot(z) * z;
+    if (in_plane.norm() > 1e-12) {
+      x = in_plane.normalized();
+      break;
+    }
+  }
+  const Vec3 y = z.cross(x);
+  const Vec3 origin = points.empty() ? Vec3::Zero() : points[0];
+  json point_list = json::array();
+  for (const Vec3& v : points) point_list.push_back({v.x(), v.y(), v.z()});
+  const json frame = {{"point", {origin.x(), origin.y(), origin.z()}},
+                      {"xaxis", {x.x(), x.y(), x.z()}},
+                      {"yaxis", {y.x(), y.y(), y.z()}}};
+  return {{"frame", compasEnvelope("compas.geometry/Frame", frame, guid_seed + "/frame")},
+          {"size", contact.area},
+          {"points", std::move(point_list)},
+          {"forces", nullptr},
+          {"mesh", nullptr}};
+}
+
 }  // namespace
 
 std::vector<std::string> compasNodeKeys(const Design& design) {
@@ -93,11 +122,19 @@ json compasAssemblyJson(const Design& design, const CompasAssemblyExtras& extras
     adjacency[key] = json::object();
     max_node = std::max(max_node, std::stol(key));
   }
-  for (const Interface& contact : design.interfaces) {
+  // One edge a pair of touching parts, holding their contact polygons (the ground has no node:
+  // its interfaces are the supports' is_support).
+  for (std::size_t k = 0; k < design.interfaces.size(); ++k) {
+    const Interface& contact = design.interfaces[k];
     if (contact.b == Interface::kGround) continue;
-    edge[keys[contact.a]][keys[contact.b]] = json::object();
-    adjacency[keys[contact.a]][keys[contact.b]] = nullptr;
-    adjacency[keys[contact.b]][keys[contact.a]] = nullptr;
+    const std::string &u = keys[contact.a], &v = keys[contact.b];
+    json& attributes = edge[u][v];
+    if (!attributes.contains("interfaces")) attributes["interfaces"] = json::array();
+    const std::string seed = extras.guid_seed + "/interface/" + std::to_string(k);
+    attributes["interfaces"].push_back(compasEnvelope("compas_assembly.datastructures/Interface",
+                                                      interfaceData(contact, seed), seed));
+    adjacency[u][v] = nullptr;
+    adjacency[v][u] = nullptr;
   }
   json node_defaults = {
       {"block", nullptr}, {"is_support", false}, {"part", nullptr}, {"mass", nullptr}};

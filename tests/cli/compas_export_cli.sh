@@ -32,7 +32,8 @@ import ast, json, re, sys
 doc = json.load(open(sys.argv[1]))
 plan = json.load(open(sys.argv[2]))
 KNOWN = {"compas_assembly.datastructures/Assembly", "compas.datastructures/Graph",
-         "compas_assembly.datastructures/Block", "compas_fab.robots/JointTrajectory"}
+         "compas_assembly.datastructures/Block", "compas_fab.robots/JointTrajectory",
+         "compas_assembly.datastructures/Interface", "compas.geometry/Frame"}
 GUID = re.compile(r"[0-9a-f]{8}-[0-9a-f]{4}-4[0-9a-f]{3}-[89ab][0-9a-f]{3}-[0-9a-f]{12}$")
 
 def walk(o, seen):
@@ -56,6 +57,15 @@ graph = doc["data"]["graph"]["data"]
 for table in ("node", "edge", "adjacency"):
     for key in graph[table]:
         assert isinstance(ast.literal_eval(key), int), key
+# Every pair of touching parts carries its contact polygons as compas_assembly Interfaces.
+faces = 0
+for u, row in graph["edge"].items():
+    for v, attributes in row.items():
+        for face in attributes.get("interfaces", []):
+            data = face["data"]
+            assert len(data["points"]) >= 3 and data["size"] > 0, (u, v)
+            faces += 1
+assert faces > 0, "no interfaces in the edges"
 trajectories = doc["data"]["attributes"]["trajectories"]
 joints = {r: plan["robots"][r]["joints"] for r in ("crane", "mobile")}
 times = plan["trajectory"]["t"]

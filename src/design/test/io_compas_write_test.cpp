@@ -3,6 +3,8 @@
 // the envelopes is the samples' (tests/data/compas).
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <fstream>
 #include <limits>
 #include <nlohmann/json.hpp>
@@ -54,7 +56,38 @@ CompasAssemblyExtras seeded(const std::string& seed) {
   return extras;
 }
 
-// The written data read back by the importer: same keys (ids), supports and vertices.
+// The interfaces of `back` are those of `original`: as many between each pair of parts and with
+// the ground, and each part-part one with the same polygon (its corners within 1e-9 m, in the
+// same or the reverse order), area and normal (out of the lower-indexed part). The normal within
+// 1e-6: the reader takes the polygon's Newell normal, the detector its contact plane's, and the
+// samples' polygons are planar to a few 1e-7 (bridge.json).
+void expectSameInterfaces(const Design& original, const Design& back, const std::string& name) {
+  ASSERT_EQ(back.interfaces.size(), original.interfaces.size()) << name;
+  const auto oriented = [](const Interface& f) {  // out of min(a, b)
+    return f.b != Interface::kGround && f.a > f.b ? Vec3(-f.normal_W) : f.normal_W;
+  };
+  for (const Interface& f : original.interfaces) {
+    const auto same = [&](const Interface& g) {
+      if (std::minmax(f.a, f.b) != std::minmax(g.a, g.b)) return false;
+      if (f.b == Interface::kGround) return g.b == Interface::kGround && g.a == f.a;
+      if (g.polygon_W.size() != f.polygon_W.size()) return false;
+      if (std::abs(g.area - f.area) > 1e-9 || (oriented(g) - oriented(f)).norm() > 1e-6)
+        return false;
+      for (const Vec3& p : f.polygon_W)
+        if (std::none_of(g.polygon_W.begin(), g.polygon_W.end(),
+                         [&](const Vec3& q) { return (p - q).norm() <= 1e-9; }))
+          return false;
+      return true;
+    };
+    EXPECT_EQ(std::count_if(back.interfaces.begin(), back.interfaces.end(), same),
+              std::count_if(original.interfaces.begin(), original.interfaces.end(), same))
+        << name << ": the interface of " << original.parts[f.a].id << " and "
+        << (f.b == Interface::kGround ? "the ground" : original.parts[f.b].id);
+  }
+}
+
+// The written data read back by the importer: same keys (ids), supports, vertices and
+// interfaces.
 void expectRoundTrip(const Design& original, const std::string& name) {
   const json doc = compasAssemblyJson(original, seeded(name));
   const Design back = parseDesign(doc.dump(), name + ".compas.json");
@@ -70,6 +103,7 @@ void expectRoundTrip(const Design& original, const std::string& name) {
         << name << " " << keys[i];
   }
   EXPECT_EQ(back.name, original.name);
+  expectSameInterfaces(original, back, name);
 }
 
 TEST(CompasWrite, SamplesReadBackWithTheirKeysAndVertices) {
@@ -100,6 +134,35 @@ TEST(CompasWrite, GeneratedDesignsAreKeyedByIndexWithTheirIdsAsAttributes) {
   EXPECT_FALSE(adjacency["0"].empty());
   for (const auto& [u, row] : adjacency.items())
     for (const auto& [v, value] : row.items()) EXPECT_TRUE(adjacency[v].contains(u)) << u << v;
+  // Each edge holds its contact polygons as compas_cra stores them: Interface data with the
+  // points, the area as "size" and a right-handed frame whose z axis is the normal.
+  const json& edges = doc["data"]["graph"]["data"]["edge"];
+  int written = 0;
+  for (const auto& [u, row] : edges.items())
+    for (const auto& [v, attributes] : row.items())
+      for (const json& f : attributes.at("interfaces")) {
+        ++written;
+        EXPECT_EQ(f["dtype"], "compas_assembly.datastructures/Interface");
+        const json& data = f["data"];
+        const auto vec = [](const json& j) {
+          return Vec3(j[0].get<double>(), j[1].get<double>(), j[2].get<double>());
+        };
+        const json& frame = data["frame"]["data"];
+        const Vec3 x = vec(frame["xaxis"]), y = vec(frame["yaxis"]);
+        EXPECT_NEAR(x.norm(), 1, 1e-12);
+        EXPECT_NEAR(y.norm(), 1, 1e-12);
+        EXPECT_NEAR(x.dot(y), 0, 1e-12);
+        EXPECT_GE(data["points"].size(), 3u);
+        EXPECT_GT(data["size"].get<double>(), 0);
+        EXPECT_LE((vec(frame["point"]) - vec(data["points"][0])).norm(), 1e-12);
+        // The points lie in the frame's plane.
+        for (const json& p : data["points"])
+          EXPECT_NEAR((vec(p) - vec(frame["point"])).dot(x.cross(y)), 0, 1e-9) << u << "-" << v;
+      }
+  const auto part_part =
+      std::count_if(wall.interfaces.begin(), wall.interfaces.end(),
+                    [](const Interface& f) { return f.b != Interface::kGround; });
+  EXPECT_EQ(written, part_part);
 }
 
 TEST(CompasWrite, EnvelopesMirrorTheSamples) {

@@ -6,6 +6,7 @@
 #include <cstdint>
 #include <map>
 #include <memory>
+#include <optional>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -57,6 +58,24 @@ struct DesignOrigin {
   std::map<std::string, double> params;  ///< every parameter, defaults included
 };
 
+/// Bolts (or, at the ground, anchors) across the interfaces of a connection.
+struct Bolts {
+  int count = 0;       ///< given; 0: from spacing
+  double spacing = 0;  ///< m along the interface's longest extent (when count is 0)
+  double tension = 0;  ///< N each carries in tension
+  double shear = 0;    ///< N each carries in shear (recorded: the LP's friction carries shear)
+};
+
+/// What the design file says holds two touching parts, or a part and the ground (b = kGround),
+/// together (docs/design-format.md, "Connections"). At the interfaces between them it replaces
+/// the generator's defaults and the command line's values.
+struct Connection {
+  int a = 0;
+  int b = Interface::kGround;
+  double mu = -1;              ///< Coulomb friction coefficient; < 0: not given
+  std::optional<Bolts> bolts;  ///< none given: the defaults' tension capacity
+};
+
 struct Design {
   std::string name;
   std::string source;  ///< file it was loaded from, or "generator:NAME"
@@ -66,6 +85,8 @@ struct Design {
   std::vector<std::vector<int>> neighbours;
   /// Shared faces between neighbours and with the ground (see Interface).
   std::vector<Interface> interfaces;
+  /// The file's connections, at most one a pair of parts (see Connection).
+  std::vector<Connection> connections;
 
   int size() const { return static_cast<int>(parts.size()); }
   /// Index of the part with this id, or -1.

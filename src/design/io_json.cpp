@@ -262,15 +262,18 @@ Part readPart(const JsonAt& pj, double scale, const LoadOptions& options, LoadRe
   return part;
 }
 
+// The part a JSON id names (failing there when the design has none of that id).
+int partIndexAt(const JsonAt& id, const std::unordered_map<std::string, int>& index) {
+  const std::string s = id.string();
+  const auto it = index.find(s);
+  if (it == index.end()) id.fail(fmt::format("unknown part id \"{}\"", s));
+  return it->second;
+}
+
 Interface readInterface(const JsonAt& ij, double scale,
                         const std::unordered_map<std::string, int>& index) {
   Interface c;
-  const auto partIndex = [&](const JsonAt& id) {
-    const std::string s = id.string();
-    const auto it = index.find(s);
-    if (it == index.end()) id.fail(fmt::format("unknown part id \"{}\"", s));
-    return it->second;
-  };
+  const auto partIndex = [&](const JsonAt& id) { return partIndexAt(id, index); };
   c.a = partIndex(ij["a"]);
   const auto b = ij.find("b");  // null or absent: the ground
   c.b = b ? partIndex(*b) : Interface::kGround;
@@ -279,6 +282,53 @@ Interface readInterface(const JsonAt& ij, double scale,
   const JsonAt poly = ij["polygon"];
   const size_t n = poly.arraySize();
   for (size_t k = 0; k < n; ++k) c.polygon_W.push_back(poly.at(k).vec3() * scale);
+  return c;
+}
+
+// A connection (docs/design-format.md, "Connections"): its parts, and what it says of them.
+Connection readConnection(const JsonAt& cj, double scale,
+                          const std::unordered_map<std::string, int>& index) {
+  Connection c;
+  const auto partIndex = [&](const JsonAt& id) { return partIndexAt(id, index); };
+  for (const std::string& key : cj.keys())
+    if (key != "a" && key != "b" && key != "mu" && key != "bolts")
+      cj[key].fail("unknown key of a connection (a, b, mu, bolts)");
+  c.a = partIndex(cj["a"]);
+  const auto b = cj.find("b");  // null or absent: the ground
+  c.b = b ? partIndex(*b) : Interface::kGround;
+  if (c.a == c.b) cj["b"].fail("a connection joins two different parts");
+  if (const auto mu = cj.find("mu")) {
+    c.mu = mu->number();
+    if (!(c.mu >= 0 && c.mu <= 10)) mu->fail(fmt::format("mu {} is not in [0, 10]", c.mu));
+  }
+  if (const auto bj = cj.find("bolts")) {
+    Bolts bolts;
+    for (const std::string& key : bj->keys())
+      if (key != "count" && key != "spacing" && key != "tension" && key != "shear")
+        (*bj)[key].fail("unknown key of bolts (count or spacing, tension, shear)");
+    const auto count = bj->find("count"), spacing = bj->find("spacing");
+    if (static_cast<bool>(count) == static_cast<bool>(spacing))
+      bj->fail("bolts need exactly one of count and spacing");
+    if (count) {
+      const long n = count->integer();
+      if (n < 1 || n > 10000) count->fail(fmt::format("count {} is not in [1, 10000]", n));
+      bolts.count = static_cast<int>(n);
+    } else {
+      bolts.spacing = spacing->number() * scale;
+      if (!(bolts.spacing > 0 && std::isfinite(bolts.spacing)))
+        spacing->fail(fmt::format("spacing {} must be positive", spacing->number()));
+    }
+    const JsonAt tension = (*bj)["tension"];
+    bolts.tension = tension.number();
+    if (!(bolts.tension >= 0 && std::isfinite(bolts.tension)))
+      tension.fail(fmt::format("tension {} N must be >= 0", bolts.tension));
+    if (const auto shear = bj->find("shear")) {
+      bolts.shear = shear->number();
+      if (!(bolts.shear >= 0 && std::isfinite(bolts.shear)))
+        shear->fail(fmt::format("shear {} N must be >= 0", bolts.shear));
+    }
+    c.bolts = bolts;
+  }
   return c;
 }
 
@@ -338,6 +388,24 @@ Design readBaustelleJson(const Json& root, const std::string& file, const LoadOp
     }
   }
   finalizeDesign(design, options.design);
+  if (const auto connections = doc.find("connections")) {
+    const size_t m = connections->arraySize();
+    for (size_t k = 0; k < m; ++k) {
+      const JsonAt cj = connections->at(k);
+      const Connection c = readConnection(cj, scale, index);
+      const auto same = [&](int a, int b) { return std::minmax(a, b) == std::minmax(c.a, c.b); };
+      for (size_t j = 0; j < k; ++j)
+        if (same(design.connections[j].a, design.connections[j].b))
+          cj.fail(fmt::format("a second connection of the same parts (also /connections/{})", j));
+      // Only parts that touch are connected: their interfaces carry what it says.
+      if (std::none_of(design.interfaces.begin(), design.interfaces.end(),
+                       [&](const Interface& f) { return same(f.a, f.b); }))
+        cj.fail(fmt::format("{} and {} do not touch (no interface between them)",
+                            design.parts[c.a].id,
+                            c.b == Interface::kGround ? "the ground" : design.parts[c.b].id));
+      design.connections.push_back(c);
+    }
+  }
   return design;
 }
 
@@ -403,6 +471,28 @@ std::string designToJson(const Design& design) {
       out += "    {\"a\": " + Json(design.parts[c.a].id).dump() + ", \"b\": " + b.dump() +
              ", \"area\": " + Json(c.area).dump() + ", \"normal\": " + vec3Json(c.normal_W).dump() +
              ",\n     \"polygon\": " + polygon.dump() + "}";
+    }
+    out += "\n  ]";
+  }
+  if (!design.connections.empty()) {
+    out += ",\n  \"connections\": [";
+    for (size_t k = 0; k < design.connections.size(); ++k) {
+      const Connection& c = design.connections[k];
+      if (c.a < 0 || c.a >= design.size() || c.b < Interface::kGround || c.b >= design.size()) {
+        throw std::invalid_argument(fmt::format("connection {} joins parts that do not exist", k));
+      }
+      Json j = {{"a", design.parts[c.a].id},
+                {"b", c.b == Interface::kGround ? Json(nullptr) : Json(design.parts[c.b].id)}};
+      if (c.mu >= 0) j["mu"] = c.mu;
+      if (c.bolts) {
+        Json bolts = {{"tension", c.bolts->tension}, {"shear", c.bolts->shear}};
+        if (c.bolts->count > 0)
+          bolts["count"] = c.bolts->count;
+        else
+          bolts["spacing"] = c.bolts->spacing;
+        j["bolts"] = bolts;
+      }
+      out += (k == 0 ? "\n    " : ",\n    ") + j.dump();
     }
     out += "\n  ]";
   }

@@ -92,7 +92,10 @@ struct EquilibriumSolver::Impl {
 
   Impl(const StabilityModel& m, const EquilibriumOptions& o) : model(m), opt(o) {
     validate(opt, static_cast<int>(model.interfaces.size()));
-    sides = opt.mu > 0 ? opt.friction_sides : 1;
+    const bool friction =
+        opt.mu > 0 || std::any_of(model.interfaces.begin(), model.interfaces.end(),
+                                  [](const ContactInterface& c) { return c.mu > 0; });
+    sides = friction ? opt.friction_sides : 1;
     for (int p = 0; p < sides; ++p) {
       const double a = 2.0 * std::numbers::pi * p / sides;
       gen_cos.push_back(std::cos(a));
@@ -100,9 +103,11 @@ struct EquilibriumSolver::Impl {
     }
     capacity.resize(model.interfaces.size());
     for (size_t k = 0; k < capacity.size(); ++k) {
+      const ContactInterface& c = model.interfaces[k];
       capacity[k] = !opt.interface_bolt_tension.empty() ? opt.interface_bolt_tension[k]
-                    : model.interfaces[k].body0 == Interface::kGround ? opt.ground_bolt_tension
-                                                                      : opt.bolt_tension;
+                    : c.tension >= 0                    ? c.tension
+                    : c.body0 == Interface::kGround     ? opt.ground_bolt_tension
+                                                        : opt.bolt_tension;
     }
     if (opt.lateral_fraction > 0) {
       lateral = opt.lateral_fraction * opt.lateral_direction.normalized();
@@ -147,7 +152,8 @@ struct EquilibriumSolver::Impl {
   Vec3 columnForce(const LpColumn& col) const {
     const ContactInterface& c = model.interfaces[col.index];
     if (col.kind == LpColumn::Kind::kTension) return -c.normal_W;
-    return c.normal_W + opt.mu * (gen_cos[col.sub] * c.t1_W + gen_sin[col.sub] * c.t2_W);
+    const double mu = c.mu >= 0 ? c.mu : opt.mu;  // the design's connection, else the options'
+    return c.normal_W + mu * (gen_cos[col.sub] * c.t1_W + gen_sin[col.sub] * c.t2_W);
   }
 
   void addRow(LpRow row, double lo, double hi) {

@@ -149,6 +149,24 @@ StabilityModel makeStabilityModel(const Design& design) {
     model.interfaces.push_back(std::move(c));
   }
 
+  // The file's connections: per pair of bodies, on each of their interfaces.
+  for (const Connection& connection : design.connections) {
+    const auto pair = std::minmax(connection.a, connection.b);
+    const auto joins = [&](const ContactInterface& c) {
+      return std::minmax(c.body0, c.body1) == pair;
+    };
+    double area = 0;
+    for (const ContactInterface& c : model.interfaces)
+      if (joins(c)) area += c.area;
+    for (ContactInterface& c : model.interfaces) {
+      if (!joins(c)) continue;
+      c.mu = connection.mu;
+      if (connection.bolts)
+        c.tension = boltsAcross(*connection.bolts, c, area > 0 ? c.area / area : 1) *
+                    connection.bolts->tension;
+    }
+  }
+
   for (int k = 0; k < static_cast<int>(model.interfaces.size()); ++k) {
     const ContactInterface& c = model.interfaces[k];
     model.parts[c.body1].interfaces.push_back(k);
@@ -166,6 +184,14 @@ StabilityModel makeStabilityModel(const Design& design) {
                         sp.neighbours.end());
   }
   return model;
+}
+
+double boltsAcross(const Bolts& bolts, const ContactInterface& c, double share) {
+  if (bolts.count > 0) return bolts.count * share;
+  double extent = 0;
+  for (const Vec3& p : c.vertices_W)
+    for (const Vec3& q : c.vertices_W) extent = std::max(extent, (p - q).norm());
+  return std::max(1.0, std::floor(extent / bolts.spacing + 1e-9));
 }
 
 }  // namespace baustelle

@@ -40,7 +40,17 @@ struct ContactInterface {
   std::vector<Vec3> vertices_W;    ///< polygon corners (duplicates and collinear points removed)
   double area = 0;                 ///< m^2
   int source = -1;                 ///< index into Design::interfaces
+  /// From the design's connection of its two bodies (Design::connections), where it has one;
+  /// negative: the equilibrium options' (mu, bolt_tension or ground_bolt_tension).
+  double mu = -1;
+  double tension = -1;  ///< N: its bolts' tension capacity
 };
+
+/// The bolts a connection puts across one of its interfaces: its `count` shared among the pair's
+/// interfaces in proportion to area (`share`, so a fraction where there are several), or one
+/// every `spacing` along the interface's longest extent (the largest distance between two of its
+/// corners), at least one.
+double boltsAcross(const Bolts& bolts, const ContactInterface& c, double share);
 
 /// Immutable statics model of a design (Pinocchio-style Model: build once, share read-only).
 struct StabilityModel {

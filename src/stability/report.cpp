@@ -124,6 +124,10 @@ nlohmann::json toJson(const StabilityModel& model, std::span<const StateReport> 
                   {"lateral_direction", vec(o.lateral_direction)},
                   {"measure", o.measure == ImbalanceMeasure::kProps ? "props" : "excess_tension"},
                   {"tolerance", o.tolerance}};
+  // Interfaces whose friction or bolts the design's connections set instead (design.hpp).
+  j["options"]["design_connection_interfaces"] =
+      std::count_if(model.interfaces.begin(), model.interfaces.end(),
+                    [](const ContactInterface& c) { return c.mu >= 0 || c.tension >= 0; });
   j["all_stand"] = allStand(reports);
   j["first_failure"] = nullptr;
   for (const StateReport& r : reports) {

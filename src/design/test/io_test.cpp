@@ -254,6 +254,73 @@ TEST(JsonFormatTest, RoundTripOfDetectedInterfaces) {
   expectIdentical(stack, again);
 }
 
+// Connections (docs/design-format.md, "Connections"): read with their parts, written back byte for
+// byte, absent from files without them (so every design's hash stays what it was), and refused
+// where they say what the design cannot have, each problem at its place.
+TEST(JsonFormatTest, ConnectionsRoundTripAndNameTheirProblems) {
+  json doc = stackedBoxesJson();
+  doc["connections"] = json::array(
+      {{{"a", "B"},
+        {"b", "A"},
+        {"mu", 0.35},
+        {"bolts", {{"count", 2}, {"tension", 1e4}, {"shear", 8e3}}}},
+       {{"a", "A"}, {"b", nullptr}, {"bolts", {{"spacing", 0.4}, {"tension", 1.2e4}}}}});
+  const Design d = parseDesign(doc.dump(), "bolted.json");
+  ASSERT_EQ(d.connections.size(), 2u);
+  const Connection &ab = d.connections[0], &ground = d.connections[1];
+  EXPECT_EQ(ab.a, d.indexOf("B"));
+  EXPECT_EQ(ab.b, d.indexOf("A"));
+  EXPECT_EQ(ab.mu, 0.35);
+  ASSERT_TRUE(ab.bolts);
+  EXPECT_EQ(ab.bolts->count, 2);
+  EXPECT_EQ(ab.bolts->tension, 1e4);
+  EXPECT_EQ(ab.bolts->shear, 8e3);
+  EXPECT_EQ(ground.a, d.indexOf("A"));
+  EXPECT_EQ(ground.b, Interface::kGround);
+  EXPECT_LT(ground.mu, 0);  // not given
+  ASSERT_TRUE(ground.bolts);
+  EXPECT_EQ(ground.bolts->count, 0);
+  EXPECT_EQ(ground.bolts->spacing, 0.4);
+  const Design again = parseDesign(designToJson(d), "again.json");
+  EXPECT_EQ(designToJson(again), designToJson(d));
+  ASSERT_EQ(again.connections.size(), 2u);
+  EXPECT_EQ(again.connections[1].bolts->spacing, 0.4);
+  EXPECT_EQ(designToJson(parseDesign(stackedBoxesJson().dump(), "s.json")).find("connections"),
+            std::string::npos);
+  // In centimetres a spacing of 40 is 0.4 m.
+  doc["units"] = "cm";
+  for (json& part : doc["parts"]) {
+    for (json& v : part["vertices"])
+      for (json& x : v) x = x.get<double>() * 100;
+    for (json& x : part["pose"]["position"]) x = x.get<double>() * 100;
+  }
+  doc["connections"][1]["bolts"]["spacing"] = 40;
+  EXPECT_NEAR(parseDesign(doc.dump(), "cm.json").connections[1].bolts->spacing, 0.4, 1e-12);
+
+  const auto fails = [&](const json& connections, const std::string& where,
+                         const std::string& what) {
+    json bad = stackedBoxesJson();
+    bad["connections"] = connections;
+    const Failure f = errorOf(bad.dump(), "bad.json");
+    EXPECT_EQ(f.where, where) << f.what;
+    EXPECT_TRUE(contains(f.what, what)) << f.what;
+  };
+  const auto one = [](json c) { return json::array({std::move(c)}); };
+  fails(one({{"a", "C"}, {"b", "A"}}), "/connections/0/a", "unknown part id \"C\"");
+  fails(one({{"a", "B"}, {"b", nullptr}}), "/connections/0", "B and the ground do not touch");
+  fails(one({{"a", "A"}, {"b", "A"}}), "/connections/0/b", "two different parts");
+  fails(one({{"a", "A"}, {"b", "B"}, {"mu", -1}}), "/connections/0/mu", "not in [0, 10]");
+  fails(one({{"a", "A"}, {"b", "B"}, {"bolt", 1}}), "/connections/0/bolt", "unknown key");
+  fails(one({{"a", "A"}, {"b", "B"}, {"bolts", {{"tension", 1}}}}), "/connections/0/bolts",
+        "exactly one of count and spacing");
+  fails(one({{"a", "A"}, {"b", "B"}, {"bolts", {{"count", 0}, {"tension", 1}}}}),
+        "/connections/0/bolts/count", "not in [1, 10000]");
+  fails(one({{"a", "A"}, {"b", "B"}, {"bolts", {{"spacing", 0.5}, {"tension", -1}}}}),
+        "/connections/0/bolts/tension", "must be >= 0");
+  fails(json::array({{{"a", "A"}, {"b", "B"}}, {{"a", "B"}, {"b", "A"}}}), "/connections/1",
+        "a second connection of the same parts (also /connections/0)");
+}
+
 TEST(JsonFormatTest, OptionalFieldsAndUnits) {
   json doc = stackedBoxesJson();
   doc.erase("name");

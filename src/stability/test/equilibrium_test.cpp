@@ -247,6 +247,54 @@ TEST(Equilibrium, BoltTensionCapacityHoldsATippingPost) {
   EXPECT_NEAR(r.unbalanced[0].excess_tension, 0.05 * w, 1e-6 * w);
 }
 
+// The design's connections (Design::connections) set friction and bolts of their joint, over the
+// options: a block on a slope just steeper than atan 0.5 slides with mu 0.5 and holds with a
+// connection of mu 0.6; a connection of mu 0.4 lets it slide under options of mu 0.8. The
+// tipping post of the test above needs 0.25 W of heel tension: one anchor of 0.26 W holds it, one
+// of 0.24 W does not; anchors by spacing count along the base's diagonal (0.566 m: two at 0.25 m).
+TEST(Equilibrium, DesignConnectionsSetTheirJointsFrictionAndBolts) {
+  Design slope = testing::blockOnSlope(std::atan(0.5) + 0.01);
+  EquilibriumOptions o;
+  o.mu = 0.5;
+  EXPECT_FALSE(standsChecked(makeStabilityModel(slope), {0, 1}, {0}, o));
+  slope.connections = {Connection{.a = 1, .b = 0, .mu = 0.6, .bolts = std::nullopt}};
+  const StabilityModel grippy = makeStabilityModel(slope);
+  for (const ContactInterface& c : grippy.interfaces) {  // the joint's, not the wedge's footing
+    EXPECT_EQ(c.mu, c.body0 == 0 && c.body1 == 1 ? 0.6 : -1) << c.body0 << "-" << c.body1;
+    EXPECT_LT(c.tension, 0);  // no bolts: the options' capacity
+  }
+  EXPECT_TRUE(standsChecked(grippy, {0, 1}, {0}, o));
+  slope.connections[0].mu = 0.4;
+  o.mu = 0.8;
+  EXPECT_FALSE(standsChecked(makeStabilityModel(slope), {0, 1}, {0}, o));
+  // A dry options' mu of 0 with a connection that has friction: the LP gets friction columns.
+  slope.connections[0].mu = 0.6;
+  o.mu = 0;
+  EXPECT_TRUE(standsChecked(makeStabilityModel(slope), {0, 1}, {0}, o));
+
+  Design tall;
+  testing::addPart(tall, "post", testing::boxCorners({0, 0, 0}, {0.4, 0.4, 2.0}));
+  testing::detectInterfaces(tall);
+  const double w = makeStabilityModel(tall).parts[0].weight;
+  EquilibriumOptions p;
+  p.mu = 0.8;
+  p.lateral_fraction = 0.3;
+  p.ground_bolt_tension = 10 * w;  // the options' anchor: replaced by the connection's
+  for (const double each : {0.24, 0.26}) {
+    tall.connections = {
+        Connection{.a = 0,
+                   .b = Interface::kGround,
+                   .mu = -1,
+                   .bolts = Bolts{.count = 1, .spacing = 0, .tension = each * w, .shear = 0}}};
+    EXPECT_EQ(standsChecked(makeStabilityModel(tall), {0}, {}, p), each > 0.25) << each;
+    tall.connections[0].bolts =
+        Bolts{.count = 0, .spacing = 0.25, .tension = each * w / 2, .shear = 0};
+    const StabilityModel spaced = makeStabilityModel(tall);
+    EXPECT_NEAR(spaced.interfaces[0].tension, each * w, 1e-9 * w);
+    EXPECT_EQ(standsChecked(spaced, {0}, {}, p), each > 0.25) << each;
+  }
+}
+
 // ---- Warm starts give the cold answers
 class WarmStart : public ::testing::TestWithParam<int> {};
 

@@ -147,7 +147,7 @@ void addPlannerOptions(CLI::App* cmd, planner::PlannerOptions& o) {
   addNumber(cmd, "--prop-max-length", o.props.max_length, "m: the longest temporary prop", any);
   addNumber(cmd, "--prop-radius", o.props.radius, "m: a temporary prop's radius", any);
   addNumber(cmd, "--prop-event-seconds", o.props.event_seconds,
-            "s the crew takes to install or remove one prop", any);
+            "s the crew takes to install or remove one prop (the robots rest)", any);
   komo::KomoOptions& k = o.bound.komo;
   addNumber(cmd, "--robot-margin", k.robot_margin, "m robot bodies in transit keep from everything",
             any);

@@ -83,16 +83,22 @@ void SubgoalCounts::add(const SubgoalCounts& other) {
 }
 
 plan::SubgoalBlock subgoalBlock(const Design& design, const TeamRecord& team, int index, double t0,
-                                const Candidate& chosen, const komo::BoundVerdict& verdict,
-                                const SubgoalSearch& search, const SubgoalCounts& counts,
-                                double seconds) {
+                                double crew_seconds, const Candidate& chosen,
+                                const komo::BoundVerdict& verdict, const SubgoalSearch& search,
+                                const SubgoalCounts& counts, double seconds) {
   const komo::Solution& sol = verdict.solution;
   const std::vector<std::vector<Eigen::VectorXd>> q = {sol.q[kCrane], sol.q[kMobile]};
   const std::vector<Eigen::VectorXd> v = {team.crane->velocity_limit, team.mobile->velocity_limit};
   const std::vector<double> times = retimeToVelocityLimits(sol.times, sol.slices_per_phase, q, v);
-  auto at = [&](int slice) { return t0 + times[slice] - times[0]; };
+  const double t_motion = t0 + crew_seconds;
+  auto at = [&](int slice) { return t_motion + times[slice] - times[0]; };
 
   plan::SubgoalBlock b;
+  if (crew_seconds > 0) {  // the robots rest where the solution starts while the crew works
+    b.samples.t.push_back(t_motion);
+    b.samples.q[kCrane].push_back(sol.q[kCrane][0]);
+    b.samples.q[kMobile].push_back(sol.q[kMobile][0]);
+  }
   for (int s = 1; s < sol.numSlices(); ++s) {
     b.samples.t.push_back(at(s));
     b.samples.q[kCrane].push_back(sol.q[kCrane][s]);

@@ -48,11 +48,13 @@ struct SubgoalSearch {
 
 /// The record of committing `chosen` with verdict as subgoal index, starting at time t0 of
 /// the plan: the solution's samples after its first, retimed (retimeToVelocityLimits), its
-/// grasps and placements.
+/// grasps and placements. With crew_seconds > 0 the subgoal opens with the crew's window (props
+/// taken out and put in, docs/plan-format.md): one more sample at t0 + crew_seconds with the
+/// robots where they were at t0, and the solution's motion after it.
 plan::SubgoalBlock subgoalBlock(const Design& design, const TeamRecord& team, int index, double t0,
-                                const Candidate& chosen, const komo::BoundVerdict& verdict,
-                                const SubgoalSearch& search, const SubgoalCounts& counts,
-                                double seconds);
+                                double crew_seconds, const Candidate& chosen,
+                                const komo::BoundVerdict& verdict, const SubgoalSearch& search,
+                                const SubgoalCounts& counts, double seconds);
 
 /// Per-phase time scaling: phase k's slice interval dt is stretched (never shrunk) so that no
 /// joint of either robot moves faster than its velocity limit times (1 - margin). Returns the new

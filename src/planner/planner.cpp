@@ -15,7 +15,9 @@
 #include "core/hash.hpp"
 #include "core/stop_flag.hpp"
 #include "core/stopwatch.hpp"
+#include "geometry/distance.hpp"
 #include "komo/scene.hpp"
+#include "plan/prop_body.hpp"
 #include "planner/candidates.hpp"
 #include "planner/failure_memory.hpp"
 #include "planner/hierarchy.hpp"
@@ -44,6 +46,32 @@ Vec3 releaseDirection(const plan::Plan& plan) {
 /// candidate in almost every subgoal of the pavilion is accepted, while P_full fails in one in
 /// six (issue 16), so a second thread does more for P_RRT than for the next candidate.
 int candidatesAhead(const PlannerOptions& options) { return std::max(0, options.threads - 2); }
+
+/// The prop sites whose solid (plan/prop_body.hpp) stays clear of every part at its target,
+/// at the plan's part scale: a shore next to a neighbour's edge would stand through it. Their
+/// order is propSites', so a resumed run finds the same list.
+std::vector<PropSite> sitesClearOfParts(const Design& design, std::vector<PropSite> sites,
+                                        double radius, double part_scale) {
+  std::vector<Shape> shapes;
+  std::vector<Aabb> boxes;
+  for (const Part& part : design.parts) {
+    shapes.push_back(scaledPartShape(part, part_scale));
+    boxes.push_back(boundingBox(shapes.back(), part.X_WP));
+  }
+  std::erase_if(sites, [&](const PropSite& site) {
+    const std::optional<plan::PropBody> body =
+        plan::propBody(site.top_W, radius, &design.parts[site.part]);
+    if (!body) return false;  // nothing of it above the ground
+    const Aabb box = boundingBox(Shape(body->shape), body->X_WS);
+    for (int p = 0; p < design.size(); ++p)
+      if (box.overlaps(boxes[p]) &&
+          signedDistance(Shape(body->shape), body->X_WS, shapes[p], design.parts[p].X_WP).distance <
+              0)
+        return true;
+    return false;
+  });
+  return sites;
+}
 
 /// The outcome of one subgoal attempt at one horizon.
 struct Attempt {
@@ -88,7 +116,10 @@ class Planner {
     options_.bolt_tension = eq.bolt_tension;
     options_.ground_bolt_tension = eq.ground_bolt_tension;
     if (options_.stability == StabilityMode::kCertify) {
-      shoring_.emplace(stability_model_, propSites(design_, options_.props), eq, options_.props);
+      shoring_.emplace(stability_model_,
+                       sitesClearOfParts(design_, propSites(design_, options_.props),
+                                         options_.props.radius, options_.part_scale),
+                       eq, options_.props);
       std::vector<int> all(design_.size());
       for (int p = 0; p < design_.size(); ++p) all[p] = p;
       if (!shoring_->check(all, {}).stands)
@@ -489,8 +520,12 @@ class Planner {
   void commit(plan::PlanWriter& writer, const Attempt& a, const SubgoalSearch& search,
               const SubgoalCounts& counts, double seconds) {
     const int index = static_cast<int>(writer.plan().subgoals.size());
-    writer.append(subgoalBlock(design_, team_, index, writer.plan().trajectory.t.back(), a.chosen,
-                               a.verdict, search, counts, seconds));
+    const int crew_events =
+        shoring_ ? removalsAfter(writer, index - 1) + static_cast<int>(a.chosen.new_props.size())
+                 : 0;
+    writer.append(subgoalBlock(design_, team_, index, writer.plan().trajectory.t.back(),
+                               crew_events * options_.props.event_seconds, a.chosen, a.verdict,
+                               search, counts, seconds));
     for (const int p : a.chosen.parts) placed_[p] = 1;
     if (shoring_) updateProps(writer, a.chosen, index);
     last_crane_ = writer.plan().trajectory.q[kCrane].back();
@@ -498,11 +533,22 @@ class Planner {
     last_release_ = releaseDirection(writer.plan());
   }
 
+  /// The props the crew takes out after subgoal `index`.
+  static int removalsAfter(plan::PlanWriter& writer, int index) {
+    return static_cast<int>(std::ranges::count_if(
+        writer.props(), [&](const plan::PropRecord& r) { return r.removed_after == index; }));
+  }
+
   /// The crew installs the chosen candidate's new props before subgoal `index` and, after it,
-  /// removes every prop the structure now stands without (oldest first).
+  /// removes every prop the structure now stands without (oldest first). Each event takes
+  /// options.prop_event_seconds, one after another while the robots rest: at the start of the
+  /// subgoal the removals after the previous one, then the installations; a prop stands from its
+  /// installation's start to its removal's end.
   void updateProps(plan::PlanWriter& writer, const Candidate& chosen, int index) {
     const plan::Subgoal& s = writer.plan().subgoals.back();
     std::vector<plan::PropRecord>& records = writer.props();
+    const double event = options_.props.event_seconds;
+    double t_event = s.t_begin + removalsAfter(writer, index - 1) * event;
     for (const int j : chosen.new_props) {
       const PropSite& site = shoring_->sites()[j];
       plan::PropRecord r;
@@ -511,18 +557,19 @@ class Planner {
       r.site = j;
       r.top = {site.top_W.x(), site.top_W.y(), site.top_W.z()};
       r.installed_before = index;
-      r.t_installed = s.t_begin;
+      r.t_installed = t_event;
+      t_event += event;
       records.push_back(std::move(r));
       props_.push_back(j);
     }
     for (const int j : shoring_->removable(placedList(), props_)) {
       std::erase(props_, j);
       for (plan::PropRecord& r : records)
-        if (r.site == j && r.removed_after < 0) {
-          r.removed_after = index;
-          r.t_removed = s.t_end;
-        }
+        if (r.site == j && r.removed_after < 0) r.removed_after = index;
     }
+    t_event = s.t_end;  // in the order of installation, as the verifier expects
+    for (plan::PropRecord& r : records)
+      if (r.removed_after == index) r.t_removed = t_event += event;
   }
 
   /// The horizon state, the failure memory and the statistics, for the next write.

@@ -68,8 +68,9 @@ struct PlanProp {
   int part = -1;    ///< the part it carries (-1: none of the design's; the stability check says so)
   Shape shape;      ///< a Cylinder
   Pose X_WS = Pose::Identity();
-  /// It stands over the trajectory from t_installed to t_removed (-1: to the end), both sample
-  /// times (its subgoals' ends).
+  /// It stands over the trajectory from t_installed to t_removed (-1: to the end): times in the
+  /// crew's windows (docs/plan-format.md), t_removed after the trajectory's end for the props
+  /// taken out after the last subgoal.
   double t_installed = 0, t_removed = -1;
 };
 

@@ -24,6 +24,7 @@ namespace baustelle::verify {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kPropRestTolerance = 1e-4;  // m: a prop may touch a part at rest, not enter it
 
 // Runs of a repeated condition (a joint over its limit for 40 samples, two bodies overlapping
 // for 200 states) become one violation with its first and last time and its worst value.
@@ -90,6 +91,7 @@ class Verifier {
     checkPartsAndGrasps();
     checkSupport();
     checkCollisions();
+    checkPropsAmongParts();
     checkInsertions();
     if (o_.stability) checkStability();
     episodes_.emit(violations_);
@@ -456,6 +458,37 @@ class Verifier {
           fmt::format("not checked from t = {} s on: the plan needs more than {:g} checked "
                       "states (--max-step and --max-angle-step set the resolution)",
                       r.stopped_t, so.max_states));
+  }
+
+  // [collision] a prop and the parts at rest while it stands: those at their targets (placed
+  // before its removal) and those still in the stock yard (picked after its installation), the
+  // part it carries too (its shaft stops below it), at the plan's part scale. The sweep checks
+  // the moving bodies; this, what stands still.
+  void checkPropsAmongParts() {
+    std::vector<double> placed(c_.numParts(), kInf), picked(c_.numParts(), kInf);
+    for (const PlanPlacement& pl : c_.placements)
+      if (pl.part >= 0) placed[pl.part] = std::min(placed[pl.part], pl.t);
+    for (const PlanGrasp& g : c_.grasps)
+      if (g.part >= 0) picked[g.part] = std::min(picked[g.part], g.t_begin);
+    for (const PlanProp& prop : c_.props) {
+      const std::string& name = c_.plan.props[prop.record].id;
+      const Aabb box = boundingBox(prop.shape, prop.X_WS);
+      const double until = prop.t_removed < 0 ? kInf : prop.t_removed;
+      for (int p = 0; p < c_.numParts(); ++p) {
+        const auto overlap = [&](const Pose& X_WP, double t, const char* where) {
+          if (!box.overlaps(boundingBox(c_.part_shape[p], X_WP))) return;
+          const double d = signedDistance(prop.shape, prop.X_WS, c_.part_shape[p], X_WP).distance;
+          if (d < -kPropRestTolerance)
+            add(t, "collision", fmt::format("prop {}, {}", name, id(p)),
+                fmt::format("prop {} stands through {} {} by {:.1f} mm", name, id(p), where,
+                            -d * 1e3));
+        };
+        if (placed[p] <= until)
+          overlap(c_.design.parts[p].X_WP, std::max(placed[p], prop.t_installed), "at its target");
+        if (c_.has_stock[p] && picked[p] >= prop.t_installed)
+          overlap(c_.X_WP_stock[p], prop.t_installed, "in the stock yard");
+      }
+    }
   }
 
   // Interpolated states between the check at sample i (of grasp g's robot) and one dq further,

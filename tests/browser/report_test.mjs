@@ -39,7 +39,9 @@ async function checkProps(page, frame, plan) {
   const props = plan.props ?? [];
   check(props.length > 0, `the plan has ${props.length} props`);
   if (!props.length) return;
-  const tEnd = plan.trajectory.t[plan.trajectory.t.length - 1];
+  // The viewer's end: the robots' last sample or the crew's last removal after it.
+  const tEnd = Math.max(plan.trajectory.t[plan.trajectory.t.length - 1],
+                        ...props.filter((p) => p.removed_after >= 0).map((p) => p.t_removed));
   const radius = plan.options.prop_radius ?? 0.05;
   const stands = (p, t) => t >= p.t_installed && (p.removed_after < 0 || t < p.t_removed);
   const first = props[0];
@@ -47,6 +49,7 @@ async function checkProps(page, frame, plan) {
   const times = [(first.t_installed + (first.removed_after >= 0 ? first.t_removed : tEnd)) / 2, tEnd];
   if (first.t_installed > 0) times.push(first.t_installed - 0.01);
   if (removed.length) times.push(removed[0].t_removed - 0.01, removed[0].t_removed);
+  times.push(plan.trajectory.t[plan.trajectory.t.length - 1]);  // the robots done, the crew not
   for (const [k, t] of [...new Set(times)].entries()) {
     await page.evaluate((x) => window.baustelle.setTime(x), t);
     await frame();

@@ -19,6 +19,33 @@ grep -Eq "props: [0-9]+ installed, at most [0-9]+ at once, 0 left standing" "$TM
 grep -q "stability: every placement step stands with the props then standing" "$TMP/verify.out" ||
   fail "verify's stability line: $(cat "$TMP/verify.out")"
 
+# The crew's window (docs/plan-format.md): the robots rest at the start of every subgoal with prop
+# events for events x prop_event_seconds (600 s by default), the props' times on that schedule.
+python3 - "$P" <<'PY' || fail "the crew's windows in the certified arch's plan"
+import json, sys
+plan = json.load(open(sys.argv[1]))
+d, t, props = plan["options"]["prop_event_seconds"], plan["trajectory"]["t"], plan["props"]
+assert d == 600, d
+windows = 0
+for s in plan["subgoals"]:
+    i, T = s["index"], s["t_begin"]
+    out = [p for p in props if p["removed_after"] == i - 1]
+    into = [p for p in props if p["installed_before"] == i]
+    for j, p in enumerate(out):
+        assert abs(p["t_removed"] - (T + (j + 1) * d)) < 1e-6, (i, p)
+    for k, p in enumerate(into):
+        assert abs(p["t_installed"] - (T + (len(out) + k) * d)) < 1e-6, (i, p)
+    D = (len(out) + len(into)) * d
+    if D == 0:
+        continue
+    windows += 1
+    b = t.index(T)
+    assert abs(t[b + 1] - (T + D)) < 1e-6, (i, t[b + 1], T + D)
+    for robot in ("crane", "mobile"):
+        assert plan["trajectory"][robot][b + 1] == plan["trajectory"][robot][b], (i, robot)
+assert windows >= 2, windows
+PY
+
 # The props that come out last, one subgoal earlier: the state they leave falls.
 jq '(.props | map(.removed_after) | max) as $m |
     .props |= map(if .removed_after == $m then .removed_after = $m - 1 |

@@ -100,7 +100,10 @@ function start(data: ReportData): void {
   const tracks: Tracks = decodeTracks(data);
   const times = tracks.times;
   const t0 = times.length ? times[0] : 0;
-  const t1 = times.length ? times[times.length - 1] : 0;
+  // The timeline runs on past the robots' last sample while the crew takes out the props the
+  // finished structure no longer needs (docs/plan-format.md, "The crew's window").
+  const removals = (data.props ?? []).filter((p) => p.removed_after >= 0).map((p) => p.t_removed);
+  const t1 = Math.max(times.length ? times[times.length - 1] : 0, ...removals);
 
   const canvas = el<HTMLCanvasElement>("scene");
   const renderer = new THREE.WebGLRenderer({ canvas, antialias: true, preserveDrawingBuffer: true });

@@ -200,27 +200,138 @@ TEST(VerifyPlan, ThePropRadiusIsThePlans) {
   }
 }
 
+// A prop stands still among parts that stand still: through a part placed before its removal
+// it is a collision naming both, through a part still in the stock yard too; far from both, none.
+TEST(VerifyPlan, APropThroughAPartAtRestCollidesWithIt) {
+  nlohmann::json plan = pavilionPlan();
+  const PlanContext c0 = context(plan);
+  ASSERT_FALSE(c0.placements.empty());
+  const int placed = c0.placements[0].part;
+  const Vec3 centre = c0.design.parts[placed].X_WP.translation();
+  plan["props"] = {propRecord(c0, centre + Vec3(0, 0, 0.5), 1, -1)};
+  const VerifyReport r = verifyPlan(context(plan), partialOptions());
+  EXPECT_TRUE(mentions(ofKind(r, "collision"),
+                       "stands through " + c0.design.parts[placed].id + " at its target"))
+      << toText(r);
+
+  int stocked = -1;  // a part never picked, in the stock yard
+  for (int p = 0; p < c0.numParts() && stocked < 0; ++p)
+    if (c0.has_stock[p] && std::none_of(c0.grasps.begin(), c0.grasps.end(),
+                                        [&](const PlanGrasp& g) { return g.part == p; }))
+      stocked = p;
+  ASSERT_GE(stocked, 0);
+  const Vec3 yard = c0.X_WP_stock[stocked].translation();
+  plan["props"] = {propRecord(c0, yard + Vec3(0, 0, 1.0), 0, -1)};
+  const VerifyReport s = verifyPlan(context(plan), partialOptions());
+  EXPECT_TRUE(mentions(ofKind(s, "collision"),
+                       "stands through " + c0.design.parts[stocked].id + " in the stock yard"))
+      << toText(s);
+
+  plan["props"] = {propRecord(c0, centre + Vec3(80, 80, 0.5), 1, -1)};
+  EXPECT_FALSE(mentions(verifyPlan(context(plan), partialOptions()).violations, "stands through"));
+}
+
+// The plan with the robots resting for `seconds` at the start of subgoal i, as they do while
+// the crew works: a copy of the subgoal's first sample `seconds` later, every time after it
+// shifted by as much.
+nlohmann::json withCrewWindow(nlohmann::json plan, int i, double seconds) {
+  const double T = plan["subgoals"][i]["t_begin"].get<double>();
+  const auto shift = [&](nlohmann::json& x) {
+    if (x.get<double>() > T + 1e-9) x = x.get<double>() + seconds;
+  };
+  nlohmann::json& t = plan["trajectory"]["t"];
+  std::size_t b = 0;
+  while (t[b].get<double>() < T - 1e-9) ++b;
+  for (nlohmann::json& x : t) shift(x);
+  t.insert(t.begin() + static_cast<std::ptrdiff_t>(b) + 1, T + seconds);
+  for (const char* robot : {"crane", "mobile"}) {
+    nlohmann::json& q = plan["trajectory"][robot];
+    const nlohmann::json rest = q[b];
+    q.insert(q.begin() + static_cast<std::ptrdiff_t>(b) + 1, rest);
+  }
+  for (nlohmann::json& s : plan["subgoals"]) shift(s["t_begin"]), shift(s["t_end"]);
+  for (nlohmann::json& g : plan["grasps"]) shift(g["t_begin"]), shift(g["t_end"]);
+  for (nlohmann::json& p : plan["placements"]) {
+    shift(p["t"]);
+    if (p.contains("insertion")) shift(p["insertion"]["t_begin"]);
+  }
+  return plan;
+}
+
 // The collision check takes a prop's times, the stability check its subgoals: a prop whose
-// times are not its subgoals' ends is a `prop` violation.
-TEST(VerifyPlan, APropsTimesAreItsSubgoalsEnds) {
+// times are not the crew's schedule (docs/plan-format.md, "The crew's window") is a `prop`
+// violation, and so is a robot that moves while the crew works.
+TEST(VerifyPlan, APropsTimesAreTheCrewsSchedule) {
   nlohmann::json plan = pavilionPlan();
   const PlanContext c0 = context(plan);
   VerifyOptions o = partialOptions();
   o.stability = true;
-  const Vec3 top(0, 0, 1);
-  plan["props"] = {propRecord(c0, top, 0, 0)};
-  const auto timing = [&] {
+  const auto problems = [&](const nlohmann::json& p, const char* what) {
     std::vector<Violation> out;
-    for (const Violation& v : ofKind(verifyPlan(context(plan), o), "prop"))
-      if (v.message.find("is not the") != std::string::npos) out.push_back(v);
+    for (const Violation& v : ofKind(verifyPlan(context(p), o), "prop"))
+      if (v.message.find(what) != std::string::npos) out.push_back(v);
     return out;
   };
-  EXPECT_TRUE(timing().empty());
+  const Vec3 top(0, 0, 1);
+
+  // Events that take no time: the prop stands from its subgoal's start to its last one's end.
+  plan["options"]["prop_event_seconds"] = 0;
+  plan["props"] = {propRecord(c0, top, 0, 0)};
+  EXPECT_TRUE(problems(plan, "is not the").empty());
   plan["props"][0]["t_installed"] = c0.subgoals[0].t_begin + 1;
-  EXPECT_TRUE(mentions(timing(), "t_installed")) << toText(verifyPlan(context(plan), o));
+  EXPECT_TRUE(mentions(problems(plan, "is not the"), "t_installed"));
   plan["props"][0]["t_installed"] = c0.subgoals[0].t_begin;
   plan["props"][0]["t_removed"] = c0.subgoals[1].t_end;  // subgoal 1's end, not 0's
-  EXPECT_TRUE(mentions(timing(), "t_removed")) << toText(verifyPlan(context(plan), o));
+  EXPECT_TRUE(mentions(problems(plan, "is not the"), "t_removed"));
+
+  // 600 s an event. S1 goes in before subgoal 0 and out after it, S2 and S3 go in before
+  // subgoal 1: subgoal 0 opens with a window of 600 s, subgoal 1 with one of 3 x 600 s (S1's
+  // removal, then S2's and S3's installations).
+  plan["options"]["prop_event_seconds"] = 600;
+  nlohmann::json crewed = withCrewWindow(withCrewWindow(plan, 1, 1800), 0, 600);
+  const PlanContext c = context(crewed);
+  ASSERT_EQ(c.numSamples(), c0.numSamples() + 2);
+  const double T0 = c.subgoals[0].t_begin, T1 = c.subgoals[1].t_begin;
+  EXPECT_DOUBLE_EQ(T1, c0.subgoals[1].t_begin + 600);
+  nlohmann::json s1 = propRecord(c, top, 0, 0), s2 = propRecord(c, top, 1, 1),
+                 s3 = propRecord(c, top, 1, -1);
+  s1["t_removed"] = T1 + 600;
+  s2["id"] = "S2", s2["t_installed"] = T1 + 600, s2["t_removed"] = c.subgoals[1].t_end + 600;
+  s3["id"] = "S3", s3["t_installed"] = T1 + 1200;
+  crewed["props"] = {s1, s2, s3};
+  EXPECT_TRUE(problems(crewed, "is not the").empty()) << toText(verifyPlan(context(crewed), o));
+  EXPECT_TRUE(problems(crewed, "while the crew works").empty());
+  EXPECT_DOUBLE_EQ(T0, 0.0);
+
+  // The same times without the windows in the trajectory: the robots move while the crew works.
+  nlohmann::json hurried = plan;
+  hurried["props"] = crewed["props"];
+  const std::vector<Violation> moves = problems(hurried, "while the crew works");
+  ASSERT_EQ(moves.size(), 2u) << toText(verifyPlan(context(hurried), o));
+  EXPECT_EQ(moves[0].parts, "subgoal 0");
+  EXPECT_EQ(moves[1].parts, "subgoal 1");
+
+  // Each prop's times against the schedule: S3 installed first, S2 removed at S1's time.
+  crewed["props"][2]["t_installed"] = T1 + 600;
+  EXPECT_TRUE(mentions(problems(crewed, "is not the start"), "S3"));
+  crewed["props"][2]["t_installed"] = T1 + 1200;
+  crewed["props"][1]["t_removed"] = c.subgoals[1].t_end;
+  EXPECT_TRUE(mentions(problems(crewed, "is not the end"), "S2"));
+  // S1 left standing: subgoal 1's 1800 s are three installations, S2, S3 and S4; a fourth
+  // would not fit (the robots move at the window's end).
+  crewed["props"][1]["t_removed"] = c.subgoals[1].t_end + 600;
+  crewed["props"][0]["removed_after"] = -1, crewed["props"][0]["t_removed"] = -1;
+  nlohmann::json s4 = propRecord(c, top, 1, -1);
+  s4["id"] = "S4", s4["t_installed"] = T1 + 1200;  // S2 at T1, S3 at T1 + 600, S4 at T1 + 1200
+  crewed["props"][1]["t_installed"] = T1, crewed["props"][2]["t_installed"] = T1 + 600;
+  crewed["props"].push_back(s4);
+  EXPECT_TRUE(problems(crewed, "is not the").empty()) << toText(verifyPlan(context(crewed), o));
+  EXPECT_TRUE(problems(crewed, "while the crew works").empty());
+  nlohmann::json s5 = propRecord(c, top, 1, -1);
+  s5["id"] = "S5", s5["t_installed"] = T1 + 1800;
+  crewed["props"].push_back(s5);
+  EXPECT_TRUE(problems(crewed, "is not the").empty());
+  EXPECT_TRUE(mentions(problems(crewed, "while the crew works"), "subgoal 1"));
 }
 
 TEST(VerifyPlan, CollisionBetweenSamplesIsFoundByInterpolation) {

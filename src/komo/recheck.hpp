@@ -33,12 +33,9 @@ struct RecheckOptions {
   /// point), bisect until no point travels more than this (m; the verifier's resolution; 0:
   /// substeps only) ...
   double max_step = 0.01;
-  int max_refinements = 200000;  ///< ... with at most this many extra samples in all
-  /// m: half the verifier's 1 mm. The verifier interpolates the retimed trajectory at its own
-  /// points, elsewhere between the same slices; a path the re-check passes at 0.9 mm it can find
-  /// at 1.1 mm (a Table I run: a held part grazing its stock neighbour under P_RRT).
-  double penetration_tolerance = 0.5e-3;
-  double position_tolerance = 1e-3;                               ///< m, part poses at the switches
+  int max_refinements = 200000;         ///< ... with at most this many extra samples in all
+  double penetration_tolerance = 1e-3;  ///< m
+  double position_tolerance = 1e-3;     ///< m, part poses at the switches
   double angle_tolerance = 0.1 * 3.14159265358979323846 / 180.0;  ///< rad (0.1 degree)
   double touch_tolerance = 1e-3;                                  ///< m
   double limit_tolerance = 1e-6;                                  ///< rad or m

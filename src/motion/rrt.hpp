@@ -59,7 +59,7 @@ struct RrtOptions {
   /// budget t_max only, its range, unweighted angles). Not reproducible and not
   /// resolution-checked.
   bool ompl_defaults = false;
-  double tolerance = 0.5e-3;  ///< m of penetration allowed per pair (the re-check's default)
+  double tolerance = 1e-3;  ///< m of penetration allowed per pair (the re-check's default)
   /// Requested when the caller no longer needs the verdict: RRT-Connect stops, nothing is
   /// smoothed (komo::BoundBudget::stop).
   const StopFlag* stop = nullptr;

@@ -57,13 +57,12 @@ json interfaceData(const Interface& contact, const std::string& guid_seed) {
       break;
     }
   }
-  const Vec3 y = z.cross(x);
-  const Vec3 origin = points.empty() ? Vec3::Zero() : points[0];
+  const auto xyz = [](const Vec3& v) { return json{v.x(), v.y(), v.z()}; };
   json point_list = json::array();
-  for (const Vec3& v : points) point_list.push_back({v.x(), v.y(), v.z()});
-  const json frame = {{"point", {origin.x(), origin.y(), origin.z()}},
-                      {"xaxis", {x.x(), x.y(), x.z()}},
-                      {"yaxis", {y.x(), y.y(), y.z()}}};
+  for (const Vec3& v : points) point_list.push_back(xyz(v));
+  const json frame = {{"point", xyz(points.empty() ? Vec3::Zero() : points[0])},
+                      {"xaxis", xyz(x)},
+                      {"yaxis", xyz(z.cross(x))}};
   return {{"frame", compasEnvelope("compas.geometry/Frame", frame, guid_seed + "/frame")},
           {"size", contact.area},
           {"points", std::move(point_list)},

@@ -273,10 +273,9 @@ int partIndexAt(const JsonAt& id, const std::unordered_map<std::string, int>& in
 Interface readInterface(const JsonAt& ij, double scale,
                         const std::unordered_map<std::string, int>& index) {
   Interface c;
-  const auto partIndex = [&](const JsonAt& id) { return partIndexAt(id, index); };
-  c.a = partIndex(ij["a"]);
+  c.a = partIndexAt(ij["a"], index);
   const auto b = ij.find("b");  // null or absent: the ground
-  c.b = b ? partIndex(*b) : Interface::kGround;
+  c.b = b ? partIndexAt(*b, index) : Interface::kGround;
   c.normal_W = ij["normal"].vec3();
   c.area = ij["area"].number() * scale * scale;
   const JsonAt poly = ij["polygon"];
@@ -289,13 +288,12 @@ Interface readInterface(const JsonAt& ij, double scale,
 Connection readConnection(const JsonAt& cj, double scale,
                           const std::unordered_map<std::string, int>& index) {
   Connection c;
-  const auto partIndex = [&](const JsonAt& id) { return partIndexAt(id, index); };
   for (const std::string& key : cj.keys())
     if (key != "a" && key != "b" && key != "mu" && key != "bolts")
       cj[key].fail("unknown key of a connection (a, b, mu, bolts)");
-  c.a = partIndex(cj["a"]);
+  c.a = partIndexAt(cj["a"], index);
   const auto b = cj.find("b");  // null or absent: the ground
-  c.b = b ? partIndex(*b) : Interface::kGround;
+  c.b = b ? partIndexAt(*b, index) : Interface::kGround;
   if (c.a == c.b) cj["b"].fail("a connection joins two different parts");
   if (const auto mu = cj.find("mu")) {
     c.mu = mu->number();
@@ -318,15 +316,13 @@ Connection readConnection(const JsonAt& cj, double scale,
       if (!(bolts.spacing > 0 && std::isfinite(bolts.spacing)))
         spacing->fail(fmt::format("spacing {} must be positive", spacing->number()));
     }
-    const JsonAt tension = (*bj)["tension"];
-    bolts.tension = tension.number();
-    if (!(bolts.tension >= 0 && std::isfinite(bolts.tension)))
-      tension.fail(fmt::format("tension {} N must be >= 0", bolts.tension));
-    if (const auto shear = bj->find("shear")) {
-      bolts.shear = shear->number();
-      if (!(bolts.shear >= 0 && std::isfinite(bolts.shear)))
-        shear->fail(fmt::format("shear {} N must be >= 0", bolts.shear));
-    }
+    const auto newtons = [](const JsonAt& j, const char* what) {
+      const double x = j.number();
+      if (!(x >= 0 && std::isfinite(x))) j.fail(fmt::format("{} {} N must be >= 0", what, x));
+      return x;
+    };
+    bolts.tension = newtons((*bj)["tension"], "tension");
+    if (const auto shear = bj->find("shear")) bolts.shear = newtons(*shear, "shear");
     c.bolts = bolts;
   }
   return c;

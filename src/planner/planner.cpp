@@ -520,14 +520,13 @@ class Planner {
   void commit(plan::PlanWriter& writer, const Attempt& a, const SubgoalSearch& search,
               const SubgoalCounts& counts, double seconds) {
     const int index = static_cast<int>(writer.plan().subgoals.size());
-    const int crew_events =
-        shoring_ ? removalsAfter(writer, index - 1) + static_cast<int>(a.chosen.new_props.size())
-                 : 0;
+    const int removals = shoring_ ? removalsAfter(writer, index - 1) : 0;
+    const int crew_events = shoring_ ? removals + static_cast<int>(a.chosen.new_props.size()) : 0;
     writer.append(subgoalBlock(design_, team_, index, writer.plan().trajectory.t.back(),
                                crew_events * options_.props.event_seconds, a.chosen, a.verdict,
                                search, counts, seconds));
     for (const int p : a.chosen.parts) placed_[p] = 1;
-    if (shoring_) updateProps(writer, a.chosen, index);
+    if (shoring_) updateProps(writer, a.chosen, index, removals);
     last_crane_ = writer.plan().trajectory.q[kCrane].back();
     last_mobile_ = writer.plan().trajectory.q[kMobile].back();
     last_release_ = releaseDirection(writer.plan());
@@ -542,13 +541,13 @@ class Planner {
   /// The crew installs the chosen candidate's new props before subgoal `index` and, after it,
   /// removes every prop the structure now stands without (oldest first). Each event takes
   /// options.prop_event_seconds, one after another while the robots rest: at the start of the
-  /// subgoal the removals after the previous one, then the installations; a prop stands from its
-  /// installation's start to its removal's end.
-  void updateProps(plan::PlanWriter& writer, const Candidate& chosen, int index) {
+  /// subgoal the `removals` after the previous one, then the installations; a prop stands from
+  /// its installation's start to its removal's end.
+  void updateProps(plan::PlanWriter& writer, const Candidate& chosen, int index, int removals) {
     const plan::Subgoal& s = writer.plan().subgoals.back();
     std::vector<plan::PropRecord>& records = writer.props();
     const double event = options_.props.event_seconds;
-    double t_event = s.t_begin + removalsAfter(writer, index - 1) * event;
+    double t_event = s.t_begin + removals * event;
     for (const int j : chosen.new_props) {
       const PropSite& site = shoring_->sites()[j];
       plan::PropRecord r;

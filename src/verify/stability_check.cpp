@@ -72,31 +72,41 @@ std::string propProblem(const Design& design, const plan::PropRecord& r, int par
 /// The crew's schedule the plan claims (docs/plan-format.md, `props`): at the start of subgoal i
 /// the removals after subgoal i - 1, then the installations before i, one after another, each
 /// `event` seconds, in the order of the props list; a prop stands from its installation's start
-/// to its removal's end. Per record, why its times are not that schedule (or "").
-std::vector<std::string> propTimeProblems(const PlanContext& c, double event) {
+/// to its removal's end.
+struct CrewSchedule {
+  std::vector<int> events;            ///< per subgoal, the crew's events at its start
+  std::vector<std::string> problems;  ///< per record, why its times are not the schedule, or ""
+};
+
+CrewSchedule crewSchedule(const PlanContext& c, double event) {
   const int n = static_cast<int>(c.subgoals.size());
   const std::vector<plan::PropRecord>& props = c.plan.props;
-  std::vector<std::string> out(props.size());
-  std::vector<int> removals(n + 1, 0), installed(n, 0), removed(n, 0);
+  CrewSchedule out{std::vector<int>(n, 0), std::vector<std::string>(props.size())};
+  std::vector<int> removals(n, 0), installations(n, 0), installed(n, 0), removed(n, 0);
   for (std::size_t k = 0; k < props.size(); ++k) {
     const plan::PropRecord& r = props[k];
-    if (r.installed_before < 0 || r.installed_before >= n)
-      out[k] = fmt::format("installed before subgoal {}, which the plan does not have",
-                           r.installed_before);
-    else if (r.removed_after >= 0 && (r.removed_after < r.installed_before || r.removed_after >= n))
-      out[k] = fmt::format("removed after subgoal {}, not one from its installation's {} to {}",
-                           r.removed_after, r.installed_before, n - 1);
-    else if (r.removed_after >= 0)
-      ++removals[r.removed_after];
+    if (r.installed_before < 0 || r.installed_before >= n) {
+      out.problems[k] = fmt::format("installed before subgoal {}, which the plan does not have",
+                                    r.installed_before);
+    } else if (r.removed_after >= 0 &&
+               (r.removed_after < r.installed_before || r.removed_after >= n)) {
+      out.problems[k] =
+          fmt::format("removed after subgoal {}, not one from its installation's {} to {}",
+                      r.removed_after, r.installed_before, n - 1);
+    } else {
+      ++installations[r.installed_before];
+      if (r.removed_after >= 0) ++removals[r.removed_after];
+    }
   }
+  for (int i = 0; i < n; ++i) out.events[i] = (i > 0 ? removals[i - 1] : 0) + installations[i];
   for (std::size_t k = 0; k < props.size(); ++k) {
     const plan::PropRecord& r = props[k];
-    if (!out[k].empty()) continue;
+    if (!out.problems[k].empty()) continue;
     const int i = r.installed_before;
     const int before = (i > 0 ? removals[i - 1] : 0) + installed[i]++;
     const double t_installed = c.subgoals[i].t_begin + before * event;
     if (std::abs(r.t_installed - t_installed) > 1e-6) {
-      out[k] = fmt::format(
+      out.problems[k] = fmt::format(
           "t_installed {} s is not the start of its installation ({} s: subgoal {} begins at {} s, "
           "after {} crew event(s) of {} s)",
           r.t_installed, t_installed, i, c.subgoals[i].t_begin, before, event);
@@ -106,7 +116,7 @@ std::vector<std::string> propTimeProblems(const PlanContext& c, double event) {
     const int a = r.removed_after;
     const double t_removed = c.subgoals[a].t_end + ++removed[a] * event;
     if (std::abs(r.t_removed - t_removed) > 1e-6)
-      out[k] = fmt::format(
+      out.problems[k] = fmt::format(
           "t_removed {} s is not the end of its removal ({} s: subgoal {} ends at {} s, then {} "
           "crew event(s) of {} s)",
           r.t_removed, t_removed, a, c.subgoals[a].t_end, removed[a], event);
@@ -151,19 +161,13 @@ StabilityCheck checkStability(const PlanContext& c, const VerifyOptions& o) {
 
   // The props: where they stand, when, and as supports of the LP.
   const double event = claim(claims, "prop_event_seconds", PropOptions{}.event_seconds);
-  const std::vector<std::string> times = propTimeProblems(c, event);
-  std::vector<int> crew_events(c.subgoals.size(), 0);  // at the start of each subgoal
-  for (const plan::PropRecord& r : c.plan.props) {
-    const int n = static_cast<int>(crew_events.size());
-    if (r.installed_before >= 0 && r.installed_before < n) ++crew_events[r.installed_before];
-    if (r.removed_after >= 0 && r.removed_after + 1 < n) ++crew_events[r.removed_after + 1];
-  }
-  for (std::size_t i = 0; i < crew_events.size(); ++i)
-    if (const auto t = movesDuringCrewWindow(c, static_cast<int>(i), crew_events[i] * event))
+  const CrewSchedule crew = crewSchedule(c, event);
+  for (std::size_t i = 0; i < crew.events.size(); ++i)
+    if (const auto t = movesDuringCrewWindow(c, static_cast<int>(i), crew.events[i] * event))
       add(*t, "prop", fmt::format("subgoal {}", i),
           fmt::format("the robots move at {} s, while the crew works at the start of subgoal {} "
                       "({} prop event(s) of {} s from {} s)",
-                      *t, i, crew_events[i], event, c.subgoals[i].t_begin));
+                      *t, i, crew.events[i], event, c.subgoals[i].t_begin));
   std::vector<PointSupport> supports;
   for (std::size_t k = 0; k < c.plan.props.size(); ++k) {
     const plan::PropRecord& r = c.plan.props[k];
@@ -176,8 +180,8 @@ StabilityCheck checkStability(const PlanContext& c, const VerifyOptions& o) {
       add(r.t_installed, "prop", fmt::format("{}, {}", r.id, r.part),
           fmt::format("prop {} cannot stand there: {}", r.id, why));
     // The collision check takes its times, this check its subgoals: they must agree.
-    if (!times[k].empty())
-      add(r.t_installed, "prop", r.id, fmt::format("prop {}: {}", r.id, times[k]));
+    if (!crew.problems[k].empty())
+      add(r.t_installed, "prop", r.id, fmt::format("prop {}: {}", r.id, crew.problems[k]));
     supports.push_back({static_cast<int>(k), part, Vec3(r.top[0], r.top[1], r.top[2]), capacity});
     ++out.props.installed;
     if (r.removed_after < 0) ++out.props.left_standing;
